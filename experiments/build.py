@@ -1,0 +1,98 @@
+"""Turn a resolved config into objects: the env, the controller, the protocol.
+
+Every range check lives here or in the package that owns the parameter, and each raises
+ConfigError with the full dotted key, so the CLI can refuse bad input in one line.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from controllers import (
+    FollowerStopper,
+    FollowerStopperParams,
+    IDMController,
+    IDMParams,
+    PerAgent,
+    PISaturation,
+    PISaturationParams,
+    Policy,
+)
+from experiments.schema import CONTROLLER_NAMES, ENV_NAMES, ProtocolSchema, RingEnvSchema
+from sumo_nets.errors import ConfigError
+from sumo_nets.ring import RingConfig, RingEnv, RingParallelEnv, validate
+
+
+def env_config(node: DictConfig) -> RingEnvSchema:
+    cfg: RingEnvSchema = OmegaConf.to_object(node)
+    if cfg.name not in ENV_NAMES:
+        raise ConfigError("env.name", f"must be one of {', '.join(ENV_NAMES)} (got {cfg.name!r})")
+    try:
+        validate(cfg)
+    except ConfigError as error:
+        raise ConfigError(f"env.{error.key}", error.problem) from None
+    if cfg.name == "ring" and cfg.num_avs != 1:
+        raise ConfigError("env.num_avs", f"env=ring has exactly 1 AV (got {cfg.num_avs}); use env=ring_multi")
+    return cfg
+
+
+def make_env(cfg: RingEnvSchema, **overrides: Any) -> RingEnv | RingParallelEnv:
+    fields = {k: v for k, v in vars(cfg).items() if k != "name"} | overrides
+    ring = RingConfig(**fields)
+    return RingEnv(ring) if cfg.name == "ring" else RingParallelEnv(ring)
+
+
+def protocol_config(node: DictConfig, key: str = "protocol") -> ProtocolSchema:
+    p: ProtocolSchema = OmegaConf.to_object(node)
+    if p.override_s < 0:
+        raise ConfigError(f"{key}.override_s", f"must be >= 0 (got {p.override_s})")
+    if not 0 < p.window_s <= p.control_s:
+        raise ConfigError(f"{key}.window_s", f"must be in (0, control_s={p.control_s}] (got {p.window_s})")
+    return p
+
+
+def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controller") -> Any:
+    cfg = OmegaConf.to_object(node)
+    if cfg.name not in CONTROLLER_NAMES:
+        raise ConfigError(f"{key}.name", f"must be one of {', '.join(CONTROLLER_NAMES)} (got {cfg.name!r})")
+    if env.action != "continuous":
+        raise ConfigError(
+            "env.action", f"controller={cfg.name} commands accelerations: needs continuous (got {env.action})"
+        )
+    if isinstance(cfg, FollowerStopperParams):
+        if cfg.desired_speed <= 0:
+            raise ConfigError(f"{key}.desired_speed", f"must be > 0 (got {cfg.desired_speed})")
+        if len(cfg.dx0) != 3 or not cfg.dx0[0] < cfg.dx0[1] < cfg.dx0[2]:
+            raise ConfigError(f"{key}.dx0", f"must be three increasing gaps in m (got {list(cfg.dx0)})")
+        if len(cfg.decel) != 3 or min(cfg.decel) <= 0:
+            raise ConfigError(f"{key}.decel", f"must be three decelerations > 0 (got {list(cfg.decel)})")
+    if isinstance(cfg, PISaturationParams):
+        for name in ("history_s", "gamma"):
+            if getattr(cfg, name) <= 0:
+                raise ConfigError(f"{key}.{name}", f"must be > 0 (got {getattr(cfg, name)})")
+        if cfg.s_upper <= cfg.s_lower:
+            raise ConfigError(f"{key}.s_upper", f"must be > s_lower={cfg.s_lower} (got {cfg.s_upper})")
+    return cfg
+
+
+def make_controller(cfg: Any, env: RingEnvSchema) -> Policy:
+    """The controller for one AV, or a PerAgent copy per AV when the env is multi-agent."""
+
+    def single() -> Policy:
+        bound, dt = env.max_accel, env.step_length
+        if cfg.name == "idm":
+            return IDMController(env_idm_params(env), bound)
+        if cfg.name == "follower_stopper":
+            params = FollowerStopperParams(cfg.desired_speed, list(cfg.dx0), list(cfg.decel))
+            return FollowerStopper(params, dt, bound)
+        params = PISaturationParams(**{k: v for k, v in vars(cfg).items() if k != "name"})
+        return PISaturation(params, dt, bound)
+
+    return single() if env.name == "ring" else PerAgent(single)
+
+
+def env_idm_params(env: RingEnvSchema) -> IDMParams:
+    h = env.human
+    return IDMParams(h.v0, h.s0, h.time_headway, h.accel, h.decel, h.delta)

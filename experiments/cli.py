@@ -1,0 +1,97 @@
+"""Run an entry point under Hydra, refusing bad config in one line, before any simulation.
+
+Before Hydra starts the job, the overrides are composed once with Hydra's compose API and
+checked (types, unknown keys, unknown options, ranges). Any problem prints a single
+``error: <key>: <what it allows>`` line and exits with status 2; no traceback reaches the user.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.errors import HydraException, MissingConfigException
+from omegaconf import DictConfig
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+
+from experiments import schema
+from sumo_nets.errors import ConfigError
+
+Check = Callable[[DictConfig], object]
+
+
+def _omegaconf_cause(error: BaseException) -> OmegaConfBaseException | None:
+    while error is not None:
+        if isinstance(error, OmegaConfBaseException) and getattr(error, "full_key", None):
+            return error
+        error = error.__cause__ or error.__context__
+    return None
+
+
+def describe(error: BaseException) -> str:
+    """One line naming the key at fault and what it allows."""
+    if isinstance(error, ConfigError):
+        return str(error)
+    if isinstance(error, MissingConfigException) and error.options:
+        found = re.search(r"Could not find '([^']+)'", str(error))
+        missing = found.group(1) if found else str(error.missing_cfg_file)
+        group, _, option = missing.rpartition("/")
+        options = sorted(o for o in error.options if not o.endswith("_schema"))
+        return f"{group}={option}: unknown option; choose from {', '.join(options)}"
+    cause = _omegaconf_cause(error)
+    if cause is not None:
+        key = cause.full_key
+        if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
+            allowed = ", ".join(f.name for f in dataclasses.fields(cause.object_type))
+            return f"{key}: unknown key; allowed here: {allowed}"
+        return f"{key}: {str(cause.msg).splitlines()[0]}"
+    return " ".join(str(error).split())
+
+
+def _user_overrides(args: list[str]) -> list[str] | None:
+    """The overrides to pre-check, or None when Hydra should handle the command line alone."""
+    if any(a.startswith("-") for a in args):  # --help, --cfg, -m/--multirun, ...: Hydra's business
+        return None
+    return [a for a in args if not a.lstrip("+~").startswith("hydra")]
+
+
+def precheck(config_name: str, overrides: list[str], check: Check) -> str | None:
+    from hydra import compose, initialize_config_module
+
+    try:
+        with initialize_config_module("experiments.conf", version_base="1.3"):
+            check(compose(config_name, overrides=overrides))
+    except (HydraException, OmegaConfBaseException, ConfigError) as error:
+        return describe(error)
+    return None
+
+
+def output_dir() -> Path:
+    return Path(HydraConfig.get().runtime.output_dir)
+
+
+def run(config_name: str, check: Check, job: Callable[[DictConfig], None]) -> None:
+    """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir."""
+    schema.register()
+    overrides = _user_overrides(sys.argv[1:])
+    if overrides is not None:
+        problem = precheck(config_name, overrides, check)
+        if problem:
+            print(f"error: {problem}", file=sys.stderr)
+            sys.exit(2)
+
+    @hydra.main(config_path="conf", config_name=config_name, version_base="1.3")
+    def main(cfg: DictConfig) -> None:
+        try:
+            check(cfg)
+            job(cfg)
+        except ConfigError as error:
+            print(f"error: {error}", file=sys.stderr)
+            sys.exit(2)
+
+    main()

@@ -1,0 +1,12 @@
+# python -m experiments.bench env=ring: the env's steps/s next to a bare libsumo loop.
+defaults:
+  - bench_schema
+  - env: ring
+  - _self_
+
+steps: 5000
+warmup_steps: 500
+
+hydra:
+  run:
+    dir: outputs/bench/${env.name}-${now:%Y%m%d-%H%M%S}

@@ -1,0 +1,87 @@
+"""Structured-config schemas behind every YAML file in experiments/conf.
+
+Hydra checks types and refuses unknown keys against these dataclasses; ``to_objects``
+then checks ranges, so a bad value stops the run before any simulation starts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+from controllers import FollowerStopperParams, PISaturationParams
+from sumo_nets.ring import RingConfig
+
+ENV_NAMES = ("ring", "ring_multi")
+CONTROLLER_NAMES = ("idm", "follower_stopper", "pi_saturation")
+
+
+@dataclass
+class RingEnvSchema(RingConfig):
+    name: str = "ring"
+
+
+@dataclass
+class IDMControllerSchema:
+    """The AV drives as a noise-free IDM human with the env's human parameters."""
+
+    name: str = "idm"
+
+
+@dataclass
+class FollowerStopperSchema(FollowerStopperParams):
+    name: str = "follower_stopper"
+
+
+@dataclass
+class PISaturationSchema(PISaturationParams):
+    name: str = "pi_saturation"
+
+
+@dataclass
+class ProtocolSchema:
+    """Seed 004's evaluation: IDM drives the AVs for override_s, then the policy for control_s."""
+
+    override_s: float = 300.0
+    control_s: float = 300.0
+    window_s: float = 100.0  # metrics are taken over the last window_s seconds
+
+
+@dataclass
+class EvaluateSchema:
+    env: Any = MISSING
+    controller: Any = MISSING
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+    seed: int = 0
+    plots: bool = True
+
+
+@dataclass
+class CompareSchema:
+    env: Any = MISSING
+    controllers: dict[str, Any] = field(default_factory=dict)
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+    seed: int = 0
+    plots: bool = True
+
+
+@dataclass
+class BenchSchema:
+    env: Any = MISSING
+    steps: int = 5000  # timed steps for each of the two loops
+    warmup_steps: int = 500  # untimed steps first, so both loops start in moving traffic
+    seed: int = 0
+
+
+def register() -> None:
+    cs = ConfigStore.instance()
+    cs.store(group="env", name="ring_schema", node=RingEnvSchema)
+    cs.store(group="controller", name="idm_schema", node=IDMControllerSchema)
+    cs.store(group="controller", name="follower_stopper_schema", node=FollowerStopperSchema)
+    cs.store(group="controller", name="pi_saturation_schema", node=PISaturationSchema)
+    cs.store(name="evaluate_schema", node=EvaluateSchema)
+    cs.store(name="compare_schema", node=CompareSchema)
+    cs.store(name="bench_schema", node=BenchSchema)

@@ -1,0 +1,12 @@
+"""The error every environment raises for a bad parameter, naming the key at fault."""
+
+from __future__ import annotations
+
+
+class ConfigError(ValueError):
+    """A config value is out of range. ``key`` is the field name, relative to its group."""
+
+    def __init__(self, key: str, problem: str) -> None:
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem

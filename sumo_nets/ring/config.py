@@ -1,0 +1,91 @@
+"""Parameters of the ring-road task. Defaults are the seed's (SPEC, ring road)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from sumo_nets.errors import ConfigError
+
+
+@dataclass
+class HumanDriverConfig:
+    """SUMO IDM parameters of the human drivers (and of an AV while IDM overrides it)."""
+
+    v0: float = 30.0  # desired speed, m/s
+    s0: float = 2.0  # minimum gap, m
+    time_headway: float = 1.0  # T, s
+    accel: float = 1.0  # a, m/s^2
+    decel: float = 1.5  # b, m/s^2
+    delta: float = 4.0
+    length: float = 5.0  # m
+
+
+@dataclass
+class RingConfig:
+    length: float = 260.0  # m, one lap
+    num_vehicles: int = 22
+    num_avs: int = 1
+    noise: float = 0.2  # std of the humans' acceleration noise, m/s^2
+    noise_sqrt_dt: bool = True  # scale the noise by sqrt(step_length), as Flow does
+    warmup_s: float = 75.0  # AVs drive as IDM humans; part of reset()
+    horizon_s: float = 300.0  # controlled time per episode
+    length_range: list[float] | None = None  # [lo, hi]: draw the length per reset, rounded to 1 m
+    action: str = "continuous"  # continuous: [-max_accel, max_accel]; discrete: {-max_accel, +max_accel}
+    max_accel: float = 1.0  # m/s^2, bound of the AV action
+    accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
+    step_length: float = 0.1  # s
+    failsafe: bool = True  # cap AV speed so it can always stop behind its leader
+    failsafe_decel: float = 4.5  # m/s^2, braking the fail-safe assumes of AV and leader
+    obs_speed_scale: float = 15.0  # m/s; observation = speed / scale (Flow's choice)
+    obs_gap_scale: float = 270.0  # m; observation = gap / scale (Flow's choice)
+    human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
+
+
+ACTION_KINDS = ("continuous", "discrete")
+
+
+def _positive(key: str, value: float) -> None:
+    if not value > 0:
+        raise ConfigError(key, f"must be > 0 (got {value})")
+
+
+def _min_length(cfg: RingConfig) -> float:
+    """The length below which the vehicles cannot fit at their minimum gap."""
+    return cfg.num_vehicles * (cfg.human.length + cfg.human.s0)
+
+
+def validate(cfg: RingConfig) -> None:
+    """Raise ConfigError naming the first bad key; called before SUMO starts."""
+    if cfg.num_vehicles < 2:
+        raise ConfigError("num_vehicles", f"must be >= 2 (got {cfg.num_vehicles})")
+    if not 1 <= cfg.num_avs <= cfg.num_vehicles:
+        raise ConfigError("num_avs", f"must be in [1, num_vehicles={cfg.num_vehicles}] (got {cfg.num_avs})")
+    for key in ("step_length", "max_accel", "failsafe_decel", "obs_speed_scale", "obs_gap_scale"):
+        _positive(key, getattr(cfg, key))
+    for key in ("v0", "time_headway", "accel", "decel", "delta", "length"):
+        _positive(f"human.{key}", getattr(cfg.human, key))
+    if cfg.human.s0 < 0:
+        raise ConfigError("human.s0", f"must be >= 0 (got {cfg.human.s0})")
+    if cfg.noise < 0:
+        raise ConfigError("noise", f"must be >= 0 (got {cfg.noise})")
+    if cfg.warmup_s < 0:
+        raise ConfigError("warmup_s", f"must be >= 0 (got {cfg.warmup_s})")
+    if cfg.horizon_s < cfg.step_length:
+        raise ConfigError("horizon_s", f"must be >= step_length={cfg.step_length} (got {cfg.horizon_s})")
+    if cfg.action not in ACTION_KINDS:
+        raise ConfigError("action", f"must be one of {', '.join(ACTION_KINDS)} (got {cfg.action!r})")
+    if cfg.accel_penalty < 0:
+        raise ConfigError("accel_penalty", f"must be >= 0 (got {cfg.accel_penalty})")
+    need = _min_length(cfg)
+    lengths = [("length", cfg.length)]
+    if cfg.length_range is not None:
+        if len(cfg.length_range) != 2 or not cfg.length_range[0] <= cfg.length_range[1]:
+            raise ConfigError("length_range", f"must be [lo, hi] with lo <= hi (got {list(cfg.length_range)})")
+        lengths.append(("length_range", float(cfg.length_range[0])))
+    for key, value in lengths:
+        if value <= need:
+            raise ConfigError(
+                key,
+                f"{value} m is too short for {cfg.num_vehicles} vehicles of {cfg.human.length} m "
+                f"at {cfg.human.s0} m minimum gap: must be > {need} m",
+            )

@@ -1,0 +1,193 @@
+"""The ring road on libsumo: humans on SUMO's IDM plus noise, AVs commanded by acceleration.
+
+This is the layer both the Gymnasium and the PettingZoo environment drive. It knows nothing
+of observations or rewards; it advances SUMO one step and reports the physical state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import libsumo
+import numpy as np
+
+from sumo_nets.ring.config import RingConfig, validate
+from sumo_nets.ring.failsafe import apply_failsafe
+from sumo_nets.ring.network import DriverType, RingFiles, RingScenario, build_ring, vehicle_id
+from sumo_nets.session import LibsumoSession
+
+# Speed mode 32: no SUMO check on a commanded speed, so a command is delivered exactly
+# (the default 31 caps braking at `decel` and so lets noisy IDM humans collide).
+UNCHECKED_SPEED_MODE = 32
+
+
+@dataclass
+class RingState:
+    """The physical state after a step. Arrays are indexed by ring slot (0..n-1, in driving order)."""
+
+    time: float  # s since the episode (warm-up included) began
+    positions: np.ndarray  # m along the ring, in [0, length)
+    speeds: np.ndarray  # m/s
+    gaps: np.ndarray  # m, bumper to bumper, to the vehicle ahead
+    accels: np.ndarray  # m/s^2 applied in the last step
+    collisions: int  # vehicles in collision during the last step
+    controlled: bool  # True once the AVs follow their commands (warm-up over)
+
+
+StepListener = Callable[[RingState], None]
+
+
+class RingSimulation:
+    """Owns the process's libsumo simulation for one ring scenario at a time."""
+
+    def __init__(self, cfg: RingConfig) -> None:
+        validate(cfg)
+        self.cfg = cfg
+        self.n = cfg.num_vehicles
+        self.av_slots = tuple(round(k * self.n / cfg.num_avs) for k in range(cfg.num_avs))
+        self.ids = [vehicle_id(i, self.av_slots) for i in range(self.n)]
+        self.is_av = np.zeros(self.n, dtype=bool)
+        self.is_av[list(self.av_slots)] = True
+        self._av_index = np.flatnonzero(self.is_av)
+        self.human_slots = np.flatnonzero(~self.is_av).tolist()
+        self.last_av_accel = np.zeros(cfg.num_avs)
+        self.leader = np.roll(np.arange(self.n), -1)  # one lane, no overtaking: fixed order
+        self._leader_list = self.leader.tolist()
+        self.dt = cfg.step_length
+        self.noise_std = cfg.noise * (math.sqrt(self.dt) if cfg.noise_sqrt_dt else 1.0)
+        self._listeners: list[StepListener] = []
+        self._session = LibsumoSession(self)
+        self.length = cfg.length
+        self.state: RingState | None = None
+        self._rng = np.random.default_rng()
+
+    # -- lifecycle -------------------------------------------------------------------------
+
+    def add_listener(self, listener: StepListener) -> None:
+        """Call ``listener(state)`` after every SUMO step, warm-up included (plots, recordings)."""
+        self._listeners.append(listener)
+
+    def remove_listener(self, listener: StepListener) -> None:
+        self._listeners.remove(listener)
+
+    def files(self, length: float) -> RingFiles:
+        human = self.cfg.human
+        driver = DriverType(human.v0, human.s0, human.time_headway, human.accel, human.decel, human.delta, human.length)
+        episode_s = self.cfg.warmup_s + self.cfg.horizon_s
+        laps = math.ceil(episode_s * human.v0 / length) + 2
+        return build_ring(RingScenario(length, self.n, self.av_slots, driver, driver, self.dt, laps))
+
+    def reset(self, rng: np.random.Generator, length: float) -> RingState:
+        """Load a fresh scenario of this ``length`` and run the warm-up (AVs as IDM humans)."""
+        self._rng = rng
+        self.length = length
+        files = self.files(length)
+        self._session.load(
+            [
+                "-c",
+                str(files.sumocfg),
+                "--seed",
+                str(int(rng.integers(2**31 - 1))),
+                "--no-step-log",
+                "true",
+                "--no-warnings",
+                "true",
+            ]
+        )
+        libsumo.simulationStep()  # inserts every vehicle at its slot, at 0 m/s
+        present = set(libsumo.vehicle.getIDList())
+        missing = [v for v in self.ids if v not in present]
+        if missing:
+            raise RuntimeError(f"SUMO did not insert {len(missing)} vehicles, e.g. {missing[0]}")
+        for vid in self.ids:
+            libsumo.vehicle.setSpeedMode(vid, UNCHECKED_SPEED_MODE)
+        self._slot_start = np.arange(self.n) * (length / self.n)
+        self.last_av_accel = np.zeros(len(self.av_slots))
+        self.state = self._read(np.zeros(self.n), collisions=0, controlled=False)
+        self._notify()
+        for _ in range(round(self.cfg.warmup_s / self.dt)):
+            self.step(None)
+        return self.state
+
+    def close(self) -> None:
+        self._session.close()
+
+    # -- stepping --------------------------------------------------------------------------
+
+    def step(self, av_accel: np.ndarray | None) -> RingState:
+        """Advance one step. ``av_accel`` (m/s^2, one per AV) or None to drive AVs as IDM humans.
+
+        The AVs' commands pass through the fail-safe first; ``last_av_accel`` holds what was applied.
+        """
+        state = self.state
+        assert state is not None, "reset() first"
+        target = self._idm_targets(self.human_slots if av_accel is not None else range(self.n))
+        if av_accel is not None:
+            self.last_av_accel = self.av_applied_accel(np.asarray(av_accel, dtype=float))
+            for k, slot in enumerate(self.av_slots):
+                target[slot] = state.speeds[slot] + self.last_av_accel[k] * self.dt
+        set_speed = libsumo.vehicle.setSpeed
+        for vid, speed in zip(self.ids, target, strict=True):
+            set_speed(vid, speed)
+        libsumo.simulationStep()
+        collisions = libsumo.simulation.getCollidingVehiclesNumber()
+        self.state = self._read(state.speeds, collisions, controlled=av_accel is not None)
+        self._notify()
+        return self.state
+
+    def av_applied_accel(self, av_accel: np.ndarray) -> np.ndarray:
+        """What the AVs' commanded accelerations become after the fail-safe."""
+        state = self.state
+        avs = self._av_index
+        if not self.cfg.failsafe:
+            return np.maximum(av_accel, -state.speeds[avs] / self.dt)
+        return apply_failsafe(
+            av_accel,
+            state.speeds[avs],
+            state.gaps[avs],
+            state.speeds[self.leader[avs]],
+            self.dt,
+            self.cfg.failsafe_decel,
+            self.cfg.human.v0,
+        )
+
+    def _idm_targets(self, slots) -> list[float]:
+        """SUMO's own IDM speed for the next step plus Gaussian acceleration noise, per slot."""
+        state = self.state
+        # Plain lists: indexing numpy arrays one element at a time is the slow part of a step.
+        speeds, gaps, leader, ids = state.speeds.tolist(), state.gaps.tolist(), self._leader_list, self.ids
+        s0, decel, dt = self.cfg.human.s0, self.cfg.human.decel, self.dt
+        noise = (
+            self._rng.normal(0.0, self.noise_std * dt, self.n) if self.noise_std > 0 else np.zeros(self.n)
+        ).tolist()
+        follow = libsumo.vehicle.getFollowSpeed
+        target = list(speeds)
+        for slot in slots:
+            lead = leader[slot]
+            # getFollowSpeed takes the gap net of minGap, as getLeader reports it.
+            v = follow(ids[slot], speeds[slot], gaps[slot] - s0, speeds[lead], decel, ids[lead])
+            target[slot] = max(0.0, v + noise[slot])
+        return target
+
+    def _read(self, previous_speeds: np.ndarray, collisions: int, controlled: bool) -> RingState:
+        vehicle = libsumo.vehicle
+        odometer = np.array([vehicle.getDistance(v) for v in self.ids])
+        speeds = np.array([vehicle.getSpeed(v) for v in self.ids])
+        positions = (self._slot_start + odometer) % self.length
+        gaps = (positions[self.leader] - positions) % self.length - self.cfg.human.length
+        time = libsumo.simulation.getTime()
+        return RingState(
+            time=time,
+            positions=positions,
+            speeds=speeds,
+            gaps=gaps,
+            accels=(speeds - previous_speeds) / self.dt,
+            collisions=collisions,
+            controlled=controlled,
+        )
+
+    def _notify(self) -> None:
+        for listener in self._listeners:
+            listener(self.state)

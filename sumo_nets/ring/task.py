@@ -1,0 +1,137 @@
+"""The ring-road MDP on top of RingSimulation: observation, action, reward and info.
+
+Both the Gymnasium env (one AV) and the PettingZoo env (many AVs) are thin shells over
+``RingTask``. Observation and reward are small functions so they are easy to replace.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from sumo_nets.ring.config import RingConfig
+from sumo_nets.ring.simulation import RingSimulation, RingState
+
+
+def observe(state: RingState, av_slots: np.ndarray, leader: np.ndarray, cfg: RingConfig) -> np.ndarray:
+    """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale."""
+    v = state.speeds[av_slots]
+    dv = state.speeds[leader[av_slots]] - v
+    gap = state.gaps[av_slots]
+    obs = np.stack([v / cfg.obs_speed_scale, dv / cfg.obs_speed_scale, gap / cfg.obs_gap_scale], axis=1)
+    return obs.astype(np.float32)
+
+
+def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig) -> float:
+    """Seed eq. 4.1: the mean speed of all vehicles minus alpha times the AVs' mean |a|."""
+    return float(state.speeds.mean() - cfg.accel_penalty * np.abs(av_accel).mean())
+
+
+def global_state(state: RingState, cfg: RingConfig) -> np.ndarray:
+    """Every vehicle's speed and gap, in ring order, scaled as the observations are."""
+    return np.concatenate([state.speeds / cfg.obs_speed_scale, state.gaps / cfg.obs_gap_scale]).astype(np.float32)
+
+
+class RingTask:
+    def __init__(self, cfg: RingConfig) -> None:
+        self.cfg = cfg
+        self.sim = RingSimulation(cfg)
+        self.av_slots = np.flatnonzero(self.sim.is_av)
+        self.horizon_steps = round(cfg.horizon_s / cfg.step_length)
+        self.steps = 0
+        longest = max(cfg.length, *(cfg.length_range or [cfg.length]))
+        v_hi = cfg.human.v0 / cfg.obs_speed_scale
+        gap_lo, gap_hi = -cfg.human.length / cfg.obs_gap_scale, longest / cfg.obs_gap_scale
+        self.observation_space = spaces.Box(
+            low=np.array([0.0, -v_hi, gap_lo], np.float32),
+            high=np.array([v_hi, v_hi, gap_hi], np.float32),
+            dtype=np.float32,
+        )
+        n = cfg.num_vehicles
+        self.state_space = spaces.Box(
+            low=np.array([0.0] * n + [gap_lo] * n, np.float32),
+            high=np.array([v_hi] * n + [gap_hi] * n, np.float32),
+            dtype=np.float32,
+        )
+        if cfg.action == "discrete":
+            self.action_space: spaces.Space = spaces.Discrete(2)
+        else:
+            self.action_space = spaces.Box(-cfg.max_accel, cfg.max_accel, shape=(1,), dtype=np.float32)
+
+    # -- the MDP ---------------------------------------------------------------------------
+
+    def reset(self, rng: np.random.Generator) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        self.steps = 0
+        state = self.sim.reset(rng, self._draw_length(rng))
+        return self._observe(state), self._infos(state, np.zeros(len(self.av_slots)))
+
+    def step(self, actions: list[Any]) -> tuple[np.ndarray, float, bool, bool, list[dict[str, Any]]]:
+        state = self.sim.step(np.array([self.decode_action(a) for a in actions]))
+        applied = self.sim.last_av_accel
+        self.steps += 1
+        terminated = state.collisions > 0
+        truncated = self.steps >= self.horizon_steps
+        return (
+            self._observe(state),
+            reward(state, applied, self.cfg),
+            terminated,
+            truncated,
+            self._infos(state, applied),
+        )
+
+    def decode_action(self, action: Any) -> float:
+        """The commanded acceleration in m/s^2; raise on an action outside the action space."""
+        bound = self.cfg.max_accel
+        if self.cfg.action == "discrete":
+            index = np.asarray(action).reshape(-1)
+            if index.size != 1 or index[0] not in (0, 1):
+                raise ValueError(f"action: must be 0 (brake at -{bound}) or 1 (accelerate at +{bound}), got {action!r}")
+            return bound if index[0] == 1 else -bound
+        value = np.asarray(action, dtype=float).reshape(-1)
+        if value.size != 1 or not np.isfinite(value[0]) or abs(value[0]) > bound * (1 + 1e-6):
+            raise ValueError(f"action: acceleration must be one number in [-{bound}, {bound}] m/s^2, got {action!r}")
+        return float(value[0])
+
+    def global_state(self) -> np.ndarray:
+        return np.clip(global_state(self.sim.state, self.cfg), self.state_space.low, self.state_space.high)
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _draw_length(self, rng: np.random.Generator) -> float:
+        if self.cfg.length_range is None:
+            return float(self.cfg.length)
+        lo, hi = (float(x) for x in self.cfg.length_range)
+        drawn = float(rng.uniform(lo, hi))
+        rounded = float(round(drawn))  # whole metres keep the network cache small
+        return rounded if lo <= rounded <= hi else drawn
+
+    def _observe(self, state: RingState) -> np.ndarray:
+        obs = observe(state, self.av_slots, self.sim.leader, self.cfg)
+        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+
+    def _infos(self, state: RingState, applied: np.ndarray) -> list[dict[str, Any]]:
+        shared = {
+            "time": state.time,
+            "length": self.sim.length,
+            "positions": state.positions,
+            "speeds": state.speeds,
+            "gaps": state.gaps,
+            "is_av": self.sim.is_av,
+            "collisions": state.collisions,
+        }
+        leader = self.sim.leader
+        return [
+            {
+                **shared,
+                "speed": float(state.speeds[slot]),
+                "leader_speed": float(state.speeds[leader[slot]]),
+                "gap": float(state.gaps[slot]),
+                "accel": float(applied[k]),
+            }
+            for k, slot in enumerate(self.av_slots)
+        ]
