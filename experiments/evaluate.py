@@ -39,10 +39,11 @@ def evaluate_controller(
     env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
     try:
         trajectory = run_episode(env, build.make_controller(controller_cfg, env_cfg), seed)
+        sumocfg = env.simulation.files(trajectory.length).sumocfg  # for sumo-gui; already built
     finally:
         env.close()
     metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
-    metrics = {"env": env_cfg.name, "controller": controller_cfg.name, "seed": seed, **metrics}
+    metrics = {"env": env_cfg.name, "controller": controller_cfg.name, "seed": seed, **metrics, "sumocfg": str(sumocfg)}
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if make_plots:

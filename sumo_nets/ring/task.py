@@ -121,7 +121,7 @@ class RingTask:
             "positions": state.positions,
             "speeds": state.speeds,
             "gaps": state.gaps,
-            "is_av": self.sim.is_av,
+            "is_av": self.sim.is_av.copy(),  # a fresh array per call: callers may keep infos
             "collisions": state.collisions,
         }
         leader = self.sim.leader

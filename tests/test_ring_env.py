@@ -1,0 +1,160 @@
+import functools
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+import sumo_nets  # noqa: F401  (registers the Gymnasium ids)
+from sumo_nets import ring_multi
+from sumo_nets.ring import RingEnv, RingParallelEnv
+from sumo_nets.session import SimulationInUse
+from tests.subprocess_env import SubprocessParallelEnv
+
+SHORT = {"warmup_s": 5.0, "horizon_s": 20.0}
+
+
+@pytest.fixture
+def env():
+    env = RingEnv(**SHORT)
+    yield env
+    env.close()
+
+
+def rollout(env, seed, steps, action):
+    env.reset(seed=seed)
+    speeds = []
+    for _ in range(steps):
+        _, _, _, _, info = env.step(action)
+        speeds.append(info["speeds"])
+    return np.array(speeds)
+
+
+def test_gymnasium_check_env(env):
+    check_env(env, skip_render_check=True)
+
+
+def test_registered_gymnasium_id():
+    env = gym.make("tmarl/Ring-v0", **SHORT)
+    try:
+        obs, _ = env.reset(seed=0)
+        assert env.observation_space.contains(obs)
+    finally:
+        env.close()
+
+
+def test_pettingzoo_parallel_api():
+    env = ring_multi.parallel_env(**SHORT)
+    try:
+        parallel_api_test(env, num_cycles=100)
+    finally:
+        env.close()
+
+
+def test_pettingzoo_parallel_seed_in_two_processes():
+    # libsumo allows one simulation per process: each env of the pair lives in its own.
+    factory = functools.partial(ring_multi.parallel_env, warmup_s=2.0, horizon_s=10.0)
+    parallel_seed_test(lambda: SubprocessParallelEnv(factory), num_cycles=50)
+
+
+def test_same_seed_same_trajectory_and_other_seed_differs(env):
+    action = np.array([0.3], np.float32)
+    first = rollout(env, 7, 100, action)
+    again = rollout(env, 7, 100, action)
+    other = rollout(env, 8, 100, action)
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, other)
+
+
+def test_observation_is_normalised_speed_relative_speed_gap(env):
+    obs, info = env.reset(seed=1)
+    obs, reward, _, _, info = env.step(np.array([0.5], np.float32))
+    expected = [info["speed"] / 15.0, (info["leader_speed"] - info["speed"]) / 15.0, info["gap"] / 270.0]
+    np.testing.assert_allclose(obs, expected, rtol=1e-5)
+    assert reward == pytest.approx(info["speeds"].mean() - 0.1 * abs(info["accel"]))
+    assert env.state().shape == (44,)
+
+
+def test_second_live_env_fails_clearly_and_close_frees_the_simulation(env):
+    with pytest.raises(SimulationInUse, match="one simulation per process"):
+        RingEnv()
+    env.close()
+    other = RingEnv(**SHORT)
+    other.reset(seed=0)
+    other.close()
+
+
+@pytest.mark.parametrize("action", [np.array([1.5], np.float32), np.array([np.nan]), np.array([0.1, 0.2])])
+def test_continuous_action_out_of_range_is_refused(env, action):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action: acceleration must be one number in \[-1.0, 1.0\]"):
+        env.step(action)
+
+
+def test_discrete_actions_are_minus_and_plus_max_accel():
+    env = RingEnv(action="discrete", **SHORT)
+    try:
+        assert env.action_space == gym.spaces.Discrete(2)
+        env.reset(seed=0)
+        _, _, _, _, info = env.step(0)
+        assert info["accel"] <= 0.0
+        with pytest.raises(ValueError, match="action: must be 0"):
+            env.step(2)
+    finally:
+        env.close()
+
+
+def test_length_range_draws_whole_metres_within_range():
+    env = RingEnv(length_range=[220.0, 270.0], warmup_s=0.0, horizon_s=1.0)
+    try:
+        lengths = set()
+        for seed in range(6):
+            _, info = env.reset(seed=seed)
+            lengths.add(info["length"])
+        assert len(lengths) > 1
+        assert all(220 <= L <= 270 and L == round(L) for L in lengths)
+    finally:
+        env.close()
+
+
+def test_failsafe_keeps_full_throttle_av_from_rear_ending():
+    env = RingEnv(warmup_s=30.0, horizon_s=120.0)
+    try:
+        env.reset(seed=0)
+        done, collisions, min_gap = False, 0, np.inf
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.array([1.0], np.float32))
+            collisions += info["collisions"]
+            min_gap = min(min_gap, info["gap"])
+            done = terminated or truncated
+        assert not terminated and collisions == 0 and min_gap > 0.0
+    finally:
+        env.close()
+
+
+def test_without_failsafe_a_crash_is_detected_counted_and_ends_the_episode():
+    env = RingEnv(warmup_s=30.0, horizon_s=120.0, failsafe=False)
+    try:
+        env.reset(seed=0)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.array([1.0], np.float32))
+            done = terminated or truncated
+        assert terminated and info["collisions"] > 0
+    finally:
+        env.close()
+
+
+def test_multi_agent_avs_are_evenly_spaced_and_share_the_team_reward():
+    env = RingParallelEnv(num_avs=3, **SHORT)
+    try:
+        obs, infos = env.reset(seed=0)
+        assert env.agents == ["av_0", "av_1", "av_2"]
+        assert list(np.flatnonzero(env.simulation.is_av)) == [0, 7, 15]
+        actions = {a: np.array([0.2], np.float32) for a in env.agents}
+        _, rewards, _, _, _ = env.step(actions)
+        assert len(set(rewards.values())) == 1
+        assert env.state().shape == env.state_space.shape
+    finally:
+        env.close()
