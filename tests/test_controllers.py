@@ -77,7 +77,7 @@ def test_failsafe_never_lets_av_hit_a_leader_braking_at_full_decel():
     rng = np.random.default_rng(0)
     for _ in range(200):
         gap, v_l, v = rng.uniform(0.5, 20), rng.uniform(0, 15), rng.uniform(0, 15)
-        v = min(v, float(safe_speed(np.array([gap]), np.array([v_l]), dt, decel)[0]) + 0.0)
+        v = min(v, float(safe_speed(np.array([gap]), np.array([v_l]), dt, decel)[0]))
         for _ in range(400):  # leader brakes as hard as assumed; AV asks for full throttle
             a = apply_failsafe(np.array([5.0]), np.array([v]), np.array([gap]), np.array([v_l]), dt, decel, 30.0)[0]
             v_l = max(0.0, v_l - decel * dt)
