@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 from omegaconf import DictConfig, OmegaConf
 
 from controllers import (
@@ -20,15 +21,19 @@ from controllers import (
     PISaturationParams,
     Policy,
 )
-from experiments.schema import CONTROLLER_NAMES, ENV_NAMES, ProtocolSchema, RingEnvSchema
+from experiments.schema import CONTROLLER_NAMES, ENV_NAMES, CartPoleSchema, ProtocolSchema, RingEnvSchema
 from sumo_nets.errors import ConfigError
 from sumo_nets.ring import RingConfig, RingEnv, RingParallelEnv, validate
 
 
-def env_config(node: DictConfig) -> RingEnvSchema:
-    cfg: RingEnvSchema = OmegaConf.to_object(node)
+def env_config(node: DictConfig) -> RingEnvSchema | CartPoleSchema:
+    cfg = OmegaConf.to_object(node)
     if cfg.name not in ENV_NAMES:
         raise ConfigError("env.name", f"must be one of {', '.join(ENV_NAMES)} (got {cfg.name!r})")
+    if isinstance(cfg, CartPoleSchema):
+        return cfg
+    if cfg.name == "cartpole":
+        raise ConfigError("env.name", "cartpole is its own env group option: use env=cartpole")
     try:
         validate(cfg)
     except ConfigError as error:
@@ -38,7 +43,14 @@ def env_config(node: DictConfig) -> RingEnvSchema:
     return cfg
 
 
-def make_env(cfg: RingEnvSchema, **overrides: Any) -> RingEnv | RingParallelEnv:
+def is_ring(cfg: Any) -> bool:
+    return isinstance(cfg, RingEnvSchema)
+
+
+def make_env(cfg: RingEnvSchema | CartPoleSchema, **overrides: Any) -> Any:
+    """The task's own env: RingEnv, RingParallelEnv or Gymnasium's CartPole-v1."""
+    if isinstance(cfg, CartPoleSchema):
+        return gym.make("CartPole-v1")
     fields = {k: v for k, v in vars(cfg).items() if k != "name"} | overrides
     ring = RingConfig(**fields)
     return RingEnv(ring) if cfg.name == "ring" else RingParallelEnv(ring)
@@ -55,6 +67,8 @@ def protocol_config(node: DictConfig, key: str = "protocol") -> ProtocolSchema:
 
 def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controller") -> Any:
     cfg = OmegaConf.to_object(node)
+    if not is_ring(env):
+        raise ConfigError("controller", f"controllers drive ring AVs; env={env.name} takes checkpoint=PATH instead")
     if cfg.name not in CONTROLLER_NAMES:
         raise ConfigError(f"{key}.name", f"must be one of {', '.join(CONTROLLER_NAMES)} (got {cfg.name!r})")
     if env.action != "continuous":
@@ -96,3 +110,28 @@ def make_controller(cfg: Any, env: RingEnvSchema) -> Policy:
 def env_idm_params(env: RingEnvSchema) -> IDMParams:
     h = env.human
     return IDMParams(h.v0, h.s0, h.time_headway, h.accel, h.decel, h.delta)
+
+
+DQN_FAMILY = ("dqn", "double_dqn", "dueling_dqn")
+
+
+def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
+    cfg = OmegaConf.to_object(node)
+    try:
+        cfg.validate(key)
+    except ValueError as error:
+        bad_key, _, problem = str(error).partition(": ")
+        raise ConfigError(bad_key, problem) from None
+    if cfg.name in DQN_FAMILY and is_ring(env) and env.action != "discrete":
+        raise ConfigError("env.action", f"algo={cfg.name} needs discrete actions: set env.action=discrete")
+    return cfg
+
+
+def collector_config(node: DictConfig) -> Any:
+    cfg = OmegaConf.to_object(node)
+    try:
+        cfg.validate("collector")
+    except ValueError as error:
+        bad_key, _, problem = str(error).partition(": ")
+        raise ConfigError(bad_key, problem) from None
+    return cfg

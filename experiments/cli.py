@@ -8,6 +8,7 @@ checked (types, unknown keys, unknown options, ranges). Any problem prints a sin
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 import sys
 from collections.abc import Callable
@@ -78,6 +79,7 @@ def output_dir() -> Path:
 def run(config_name: str, check: Check, job: Callable[[DictConfig], None]) -> None:
     """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir."""
     schema.register()
+    logging.getLogger("torchrl").setLevel(logging.WARNING)
     overrides = _user_overrides(sys.argv[1:])
     if overrides is not None:
         problem = precheck(config_name, overrides, check)

@@ -1,8 +1,10 @@
-"""Score a controller on seed 004's ring protocol.
+"""Score a controller, or a trained checkpoint, on seed 004's ring protocol.
 
     python -m experiments.evaluate env=ring controller=follower_stopper seed=0 hydra.run.dir=DIR
+    python -m experiments.evaluate env=ring checkpoint=RUN/checkpoints/last.pt hydra.run.dir=DIR
 
 Writes DIR/metrics.json, DIR/space_time.png, DIR/velocity.png and the resolved config (DIR/.hydra).
+A checkpoint is scored on exactly the protocol a controller is; on env=cartpole by mean return.
 """
 
 from __future__ import annotations
@@ -13,15 +15,45 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from experiments import build, plots
+from controllers import Policy
+from experiments import build, plots, tasks
 from experiments.cli import output_dir, run
+from experiments.learned import load_checkpoint, policy_from_checkpoint
 from experiments.protocol import protocol_overrides, ring_metrics, run_episode
+from experiments.schema import ProtocolSchema
+from sumo_nets.errors import ConfigError
 
 
 def check(cfg: DictConfig) -> None:
     env = build.env_config(cfg.env)
     build.protocol_config(cfg.protocol)
-    build.controller_config(cfg.controller, env)
+    if cfg.checkpoint:
+        load_checkpoint(cfg.checkpoint, env)
+    else:
+        build.controller_config(cfg.controller, env)
+    if cfg.episodes < 1:
+        raise ConfigError("episodes", f"must be >= 1 (got {cfg.episodes})")
+
+
+def evaluate_policy(
+    env_cfg: Any, policy: Policy, label: str, protocol: ProtocolSchema, seed: int, folder: Path, make_plots: bool = True
+) -> dict[str, Any]:
+    """Run the ring protocol once and write metrics.json and the plots into ``folder``."""
+    env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
+    try:
+        trajectory = run_episode(env, policy, seed)
+        sumocfg = env.simulation.files(trajectory.length).sumocfg  # for sumo-gui; already built
+    finally:
+        env.close()
+    metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
+    metrics = {"env": env_cfg.name, "controller": label, "seed": seed, **metrics, "sumocfg": str(sumocfg)}
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if make_plots:
+        title = f"{env_cfg.name}, {label}, L={trajectory.length:g} m, seed {seed}"
+        plots.space_time(trajectory, folder / "space_time.png", f"space-time diagram: {title}")
+        plots.velocity(trajectory, folder / "velocity.png", f"velocities: {title} (AVs red)")
+    return metrics
 
 
 def evaluate_controller(
@@ -32,38 +64,40 @@ def evaluate_controller(
     folder: Path,
     make_plots: bool = True,
 ) -> dict[str, Any]:
-    """Run the protocol once and write metrics.json and the plots into ``folder``."""
     env_cfg = build.env_config(env_node)
-    protocol = build.protocol_config(protocol_node)
     controller_cfg = build.controller_config(controller_node, env_cfg)
-    env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
-    try:
-        trajectory = run_episode(env, build.make_controller(controller_cfg, env_cfg), seed)
-        sumocfg = env.simulation.files(trajectory.length).sumocfg  # for sumo-gui; already built
-    finally:
-        env.close()
-    metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
-    metrics = {"env": env_cfg.name, "controller": controller_cfg.name, "seed": seed, **metrics, "sumocfg": str(sumocfg)}
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if make_plots:
-        label = f"{env_cfg.name}, {controller_cfg.name}, L={trajectory.length:g} m, seed {seed}"
-        plots.space_time(trajectory, folder / "space_time.png", f"space-time diagram: {label}")
-        plots.velocity(trajectory, folder / "velocity.png", f"velocities: {label} (AVs red)")
-    return metrics
+    policy = build.make_controller(controller_cfg, env_cfg)
+    protocol = build.protocol_config(protocol_node)
+    return evaluate_policy(env_cfg, policy, controller_cfg.name, protocol, seed, folder, make_plots)
 
 
 def job(cfg: DictConfig) -> None:
     folder = output_dir()
-    print(
-        f"evaluating {cfg.controller.name} on {cfg.env.name}: IDM for {cfg.protocol.override_s:g} s, "
-        f"then the controller for {cfg.protocol.control_s:g} s"
-    )
-    metrics = evaluate_controller(cfg.env, cfg.controller, cfg.protocol, cfg.seed, folder, cfg.plots)
+    env_cfg = build.env_config(cfg.env)
+    protocol = build.protocol_config(cfg.protocol)
+    if cfg.checkpoint:
+        policy, algo = policy_from_checkpoint(cfg.checkpoint, env_cfg)
+        label = f"{algo} ({Path(cfg.checkpoint).name})"
+    else:
+        controller_cfg = build.controller_config(cfg.controller, env_cfg)
+        policy, label = build.make_controller(controller_cfg, env_cfg), controller_cfg.name
+    if build.is_ring(env_cfg):
+        print(
+            f"evaluating {label} on {env_cfg.name}: IDM for {protocol.override_s:g} s, "
+            f"then the policy for {protocol.control_s:g} s"
+        )
+        metrics = evaluate_policy(env_cfg, policy, label, protocol, cfg.seed, folder, cfg.plots)
+    else:
+        print(f"evaluating {label} on {env_cfg.name} over {cfg.episodes} episodes")
+        scored, _ = tasks.score(env_cfg, policy, [cfg.seed + k for k in range(cfg.episodes)], protocol)
+        metrics = {"env": env_cfg.name, "controller": label, "seed": cfg.seed, **scored}
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     width = max(len(k) for k in metrics)
     for key, value in metrics.items():
         print(f"  {key:<{width}}  {value:.3f}" if isinstance(value, float) else f"  {key:<{width}}  {value}")
-    print(f"wrote {folder}/metrics.json" + (", space_time.png, velocity.png" if cfg.plots else ""))
+    plotted = cfg.plots and build.is_ring(env_cfg)
+    print(f"wrote {folder}/metrics.json" + (", space_time.png, velocity.png" if plotted else ""))
 
 
 def main() -> None:

@@ -63,3 +63,18 @@ def velocity(trajectory: Trajectory, path: Path, title: str = "") -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def curve(points: list[dict[str, float]], path: Path, title: str = "") -> None:
+    """Evaluation return against frames, and the saturated velocity beside it where there is one."""
+    frames = [p["frames"] for p in points]
+    panels = ["return"] + (["saturated_velocity"] if "saturated_velocity" in points[0] else [])
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.5), dpi=120, squeeze=False)
+    for ax, key in zip(axes[0], panels):
+        ax.plot(frames, [p[key] for p in points], marker="o", markersize=3)
+        ax.set(xlabel="frames", ylabel=key.replace("_", " "))
+        ax.grid(alpha=0.3)
+    fig.suptitle(title or "evaluation during training")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)

@@ -13,15 +13,23 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from controllers import FollowerStopperParams, PISaturationParams
+from marl import CollectorConfig, DQNConfig, PPOConfig
 from sumo_nets.ring import RingConfig
 
-ENV_NAMES = ("ring", "ring_multi")
+ENV_NAMES = ("ring", "ring_multi", "cartpole")
 CONTROLLER_NAMES = ("idm", "follower_stopper", "pi_saturation")
 
 
 @dataclass
 class RingEnvSchema(RingConfig):
     name: str = "ring"
+
+
+@dataclass
+class CartPoleSchema:
+    """Gymnasium's CartPole-v1: a sanity task showing the learners know no traffic."""
+
+    name: str = "cartpole"
 
 
 @dataclass
@@ -54,9 +62,27 @@ class ProtocolSchema:
 class EvaluateSchema:
     env: Any = MISSING
     controller: Any = MISSING
+    checkpoint: str | None = None  # a trained policy instead of the controller
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+    episodes: int = 10  # envs without the ring protocol (cartpole): episodes to average
     seed: int = 0
     plots: bool = True
+
+
+@dataclass
+class TrainSchema:
+    env: Any = MISSING
+    algo: Any = MISSING
+    collector: CollectorConfig = field(default_factory=CollectorConfig)
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+    frames: int = 100_000  # total frames of the run (a resumed run counts those already done)
+    seed: int = 0
+    resume: str | None = None  # a checkpoint to continue from
+    eval_every: int = 20_000  # frames between evaluations (the curve)
+    eval_seeds: list[int] = field(default_factory=lambda: [1000])  # evaluation episodes' seeds
+    final_eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # for metrics.json
+    checkpoint_every: int = 50_000  # frames between periodic checkpoints
+    progress: bool = True
 
 
 @dataclass
@@ -76,12 +102,26 @@ class BenchSchema:
     seed: int = 0
 
 
+@dataclass
+class BenchTrainSchema:
+    env: Any = MISSING
+    algos: list[str] = field(default_factory=lambda: ["dqn", "ppo"])
+    workers: list[int] = field(default_factory=lambda: [1, 2])
+    frames: int = 30_000  # timed frames per cell
+    seed: int = 0
+
+
 def register() -> None:
     cs = ConfigStore.instance()
     cs.store(group="env", name="ring_schema", node=RingEnvSchema)
+    cs.store(group="env", name="cartpole_schema", node=CartPoleSchema)
+    cs.store(group="algo", name="dqn_schema", node=DQNConfig)
+    cs.store(group="algo", name="ppo_schema", node=PPOConfig)
+    cs.store(name="train_schema", node=TrainSchema)
     cs.store(group="controller", name="idm_schema", node=IDMControllerSchema)
     cs.store(group="controller", name="follower_stopper_schema", node=FollowerStopperSchema)
     cs.store(group="controller", name="pi_saturation_schema", node=PISaturationSchema)
     cs.store(name="evaluate_schema", node=EvaluateSchema)
     cs.store(name="compare_schema", node=CompareSchema)
     cs.store(name="bench_schema", node=BenchSchema)
+    cs.store(name="bench_train_schema", node=BenchTrainSchema)

@@ -70,7 +70,7 @@ def test_same_seed_same_trajectory_and_other_seed_differs(env):
 def test_observation_is_normalised_speed_relative_speed_gap(env):
     obs, info = env.reset(seed=1)
     obs, reward, _, _, info = env.step(np.array([0.5], np.float32))
-    expected = [info["speed"] / 15.0, (info["leader_speed"] - info["speed"]) / 15.0, info["gap"] / 270.0]
+    expected = [info["speed"] / 15.0, (info["leader_speed"] - info["speed"]) / 15.0, info["gap"] / 30.0]
     np.testing.assert_allclose(obs, expected, rtol=1e-5)
     assert reward == pytest.approx(info["speeds"].mean() - 0.1 * abs(info["accel"]))
     assert env.state().shape == (44,)

@@ -8,5 +8,7 @@ steps: 5000
 warmup_steps: 500
 
 hydra:
+  job:
+    name: bench
   run:
     dir: outputs/bench/${env.name}-${now:%Y%m%d-%H%M%S}

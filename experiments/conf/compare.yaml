@@ -10,5 +10,7 @@ defaults:
 seed: 0
 
 hydra:
+  job:
+    name: compare
   run:
     dir: outputs/compare/${env.name}-seed${seed}-${now:%Y%m%d-%H%M%S}

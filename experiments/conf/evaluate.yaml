@@ -12,6 +12,8 @@ protocol:
   window_s: 100.0
 
 hydra:
+  job:
+    name: evaluate
   run:
     dir: outputs/evaluate/${env.name}-${controller.name}-seed${seed}-${now:%Y%m%d-%H%M%S}
   sweep:

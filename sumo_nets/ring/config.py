@@ -37,7 +37,9 @@ class RingConfig:
     failsafe: bool = True  # cap AV speed so it can always stop behind its leader
     failsafe_decel: float = 4.5  # m/s^2, braking the fail-safe assumes of AV and leader
     obs_speed_scale: float = 15.0  # m/s; observation = speed / scale (Flow's choice)
-    obs_gap_scale: float = 270.0  # m; observation = gap / scale (Flow's choice)
+    # m; observation = gap / scale. Flow divides by 270 m, which squeezes the gaps that matter
+    # (2-20 m) into 0.01-0.07; 30 m keeps them near 0.1-1 for the network.
+    obs_gap_scale: float = 30.0
     human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
 
 

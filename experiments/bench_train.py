@@ -1,0 +1,76 @@
+"""Training throughput on the ring: frames/s of whole training (collection and updates) per worker count.
+
+    python -m experiments.bench_train                      # dqn and ppo, 1 and 2 workers
+    python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
+
+Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
+starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/ring_*).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+from hydra import compose
+from omegaconf import DictConfig
+
+from experiments import build, tasks
+from experiments.cli import output_dir, run
+from marl import CollectorConfig, make_learner
+from sumo_nets.errors import ConfigError
+
+
+def check(cfg: DictConfig) -> None:
+    build.env_config(cfg.env)
+    if cfg.frames < 1 or not cfg.workers or min(cfg.workers) < 1:
+        raise ConfigError("workers", f"frames must be >= 1 and workers a list of counts >= 1 (got {list(cfg.workers)})")
+    unknown = [a for a in cfg.algos if a not in ("dqn", "double_dqn", "dueling_dqn", "ppo")]
+    if unknown:
+        raise ConfigError("algos", f"unknown {unknown}; choose from dqn, double_dqn, dueling_dqn, ppo")
+
+
+def train_config(algo: str) -> DictConfig:
+    """The algo and env config that `experiments.train env=ring algo=ALGO` would use."""
+    return compose("train", overrides=[f"algo={algo}", "env=ring"])
+
+
+def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> float:
+    env_cfg = build.env_config(cfg.env)
+    algo_cfg = build.algo_config(cfg.algo, env_cfg)
+    learner = make_learner(tasks.env_source(env_cfg), algo_cfg, CollectorConfig(workers=workers), seed)
+    marks: list[tuple[float, int]] = []
+    learner.train(
+        frames + algo_cfg.frames_per_batch, [lambda lr, _: marks.append((time.perf_counter(), lr.frames_done))]
+    )
+    (t0, f0), (t1, f1) = marks[0], marks[-1]  # the first batch pays for starting the workers
+    return (f1 - f0) / (t1 - t0)
+
+
+def job(cfg: DictConfig) -> None:
+    from hydra import initialize_config_module
+
+    rows = {}
+    with initialize_config_module("experiments.conf", version_base="1.3"):
+        train_cfgs = {algo: train_config(algo) for algo in cfg.algos}
+    for algo, train_cfg in train_cfgs.items():
+        rows[algo] = {}
+        for workers in cfg.workers:
+            fps = frames_per_second(train_cfg, workers, cfg.frames, cfg.seed)
+            rows[algo][workers] = fps
+            print(f"  {algo:<12} workers={workers}  {fps:8.0f} frames/s", flush=True)
+    print("\n| algo | " + " | ".join(f"{w} worker{'s' if w > 1 else ''}" for w in cfg.workers) + " | speed-up |")
+    print("|---|" + "---|" * (len(cfg.workers) + 1))
+    for algo, cells in rows.items():
+        base = cells[cfg.workers[0]]
+        speedup = cells[cfg.workers[-1]] / base
+        print(f"| {algo} | " + " | ".join(f"{v:.0f}" for v in cells.values()) + f" | {speedup:.2f}x |")
+    (output_dir() / "bench_train.json").write_text(json.dumps(rows, indent=2) + "\n")
+
+
+def main() -> None:
+    run("bench_train", check, job)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,14 @@
+# Clipped PPO with GAE. Every key: marl/config.py, PPOConfig. Per-task tuning: conf/tuned/.
+defaults:
+  - ppo_schema
+  - _self_
+
+name: ppo
+num_cells: [64, 64]
+lr: 3.0e-4
+gamma: 0.99
+gae_lambda: 0.95
+clip_epsilon: 0.2
+frames_per_batch: 2048
+epochs: 10
+minibatch_size: 64

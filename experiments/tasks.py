@@ -1,0 +1,94 @@
+"""Tasks as learners see them (TorchRL envs from a picklable factory), and how each is scored.
+
+A ring policy is scored on seed 004's protocol; CartPole by its mean return.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from torchrl.envs import EnvBase, GymWrapper
+
+from controllers import Policy
+from experiments import build
+from experiments.protocol import protocol_overrides, ring_metrics, run_episode
+from experiments.schema import ProtocolSchema
+from marl import EnvSource
+from sumo_nets.errors import ConfigError
+
+
+class TorchRLEnvMaker:
+    """Builds one TorchRL env for the task; picklable, so it can start envs in worker processes."""
+
+    def __init__(self, env_cfg: Any) -> None:
+        self.env_cfg = env_cfg
+
+    def __call__(self) -> EnvBase:
+        return GymWrapper(build.make_env(self.env_cfg), categorical_action_encoding=True, device="cpu")
+
+
+def env_source(env_cfg: Any) -> EnvSource:
+    if env_cfg.name == "ring_multi":
+        raise ConfigError("env", "ring_multi needs a multi-agent algo (issue 4); use env=ring for dqn and ppo")
+    details = {}
+    if build.is_ring(env_cfg):
+        details = {k: getattr(env_cfg, k) for k in ("obs_speed_scale", "obs_gap_scale", "max_accel", "action")}
+    return EnvSource.probe(TorchRLEnvMaker(env_cfg), env_cfg.name, details)
+
+
+def score(env_cfg: Any, policy: Policy, seeds: list[int], protocol: ProtocolSchema) -> tuple[dict[str, Any], Any]:
+    """Metrics averaged over ``seeds``, and the last episode's trajectory (ring) for plots."""
+    if build.is_ring(env_cfg):
+        runs, trajectory = [], None
+        for seed in seeds:
+            env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
+            try:
+                trajectory = run_episode(env, policy, seed)
+            finally:
+                env.close()
+            metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
+            metrics["return"] = episode_return(trajectory, env_cfg)
+            runs.append(metrics)
+        return mean_metrics(runs), trajectory
+    returns = [play(build.make_env(env_cfg), policy, seed) for seed in seeds]
+    return {"return": float(np.mean(returns)), "return_std": float(np.std(returns)), "episodes": len(returns)}, None
+
+
+def episode_return(trajectory: Any, env_cfg: Any) -> float:
+    """The ring reward summed over the controlled phase: mean speed - alpha * mean |a_AV| per step."""
+    data = trajectory.arrays()
+    controlled = data["controlled"]
+    speeds = data["speeds"][controlled].mean(axis=1)
+    effort = np.abs(data["accels"][controlled][:, trajectory.is_av]).mean(axis=1)
+    return float((speeds - env_cfg.accel_penalty * effort).sum())
+
+
+def mean_metrics(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in runs[0].items():
+        values = [run[key] for run in runs]
+        if isinstance(value, float):
+            out[key] = float(np.mean(values))
+            if len(runs) > 1:
+                out[f"{key}_std"] = float(np.std(values))
+        elif key == "collisions":
+            out[key] = int(sum(values))
+        else:
+            out[key] = value
+    out["seeds"] = len(runs)
+    return out
+
+
+def play(env: Any, policy: Policy, seed: int) -> float:
+    try:
+        policy.reset()
+        obs, info = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
+            total += float(reward)
+            done = terminated or truncated
+        return total
+    finally:
+        env.close()

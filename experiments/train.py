@@ -1,0 +1,197 @@
+"""Train a learner on a task.
+
+    python -m experiments.train env=ring algo=ppo seed=0 frames=N hydra.run.dir=DIR
+    python -m experiments.train -m algo=dqn,double_dqn,dueling_dqn seed=0,1,2 env=cartpole
+
+Writes DIR/logs/ (CSV and TensorBoard), DIR/curve.png, DIR/checkpoints/{last.pt,best.pt,frames_*.pt}
+(best.pt: the best evaluation return so far, on eval_seeds), and DIR/metrics.json: the final
+policy's evaluation on final_eval_seeds, on the protocol experiments.evaluate uses.
+Ctrl-C saves DIR/checkpoints/last.pt before exiting; resume=PATH continues from a checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from experiments import build, plots, tasks
+from experiments.cli import output_dir, run
+from experiments.learned import load_checkpoint
+from marl import Learner, make_learner
+from marl import checkpoint as ckpt
+from marl.logs import TrainingLog
+from sumo_nets.errors import ConfigError
+
+
+def check(cfg: DictConfig) -> None:
+    env = build.env_config(cfg.env)
+    if env.name == "ring_multi":
+        raise ConfigError("env", "ring_multi needs a multi-agent algo; dqn and ppo train on env=ring or env=cartpole")
+    build.algo_config(cfg.algo, env)
+    build.collector_config(cfg.collector)
+    build.protocol_config(cfg.protocol)
+    if cfg.frames < 1:
+        raise ConfigError("frames", f"must be >= 1 (got {cfg.frames})")
+    for key in ("eval_every", "checkpoint_every"):
+        if cfg[key] < 1:
+            raise ConfigError(key, f"must be >= 1 frame (got {cfg[key]})")
+    if not cfg.final_eval_seeds:
+        raise ConfigError("final_eval_seeds", "needs at least one seed")
+    if cfg.resume:
+        load_checkpoint(cfg.resume, env, key="resume", algo=cfg.algo.name)
+
+
+class Checkpoints:
+    """Periodic checkpoints and last.pt, all written atomically."""
+
+    def __init__(self, folder: Path, every: int, algo: Any, identity: dict, config: dict) -> None:
+        self.folder, self.every, self.algo, self.identity, self.config = folder, every, algo, identity, config
+        self.next_at: int | None = None
+
+    def save(self, learner: Learner, name: str = "last.pt") -> Path:
+        path = self.folder / name
+        ckpt.save(path, learner, self.algo.name, asdict(self.algo), self.identity, self.config)
+        return path
+
+    def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
+        if self.next_at is None:
+            self.next_at = (learner.frames_done // self.every + 1) * self.every
+        if learner.frames_done >= self.next_at:
+            self.save(learner, f"frames_{learner.frames_done:09d}.pt")
+            self.save(learner)
+            self.next_at += self.every
+
+
+class EvaluationCurve:
+    """Scores the greedy policy every ``every`` frames; logs it, redraws curve.png, keeps best.pt."""
+
+    def __init__(
+        self,
+        env_cfg: Any,
+        protocol: Any,
+        seeds: list[int],
+        every: int,
+        folder: Path,
+        log: TrainingLog,
+        checkpoints: Checkpoints,
+    ):
+        self.env_cfg, self.protocol, self.seeds, self.every, self.folder, self.log = (
+            env_cfg,
+            protocol,
+            list(seeds),
+            every,
+            folder,
+            log,
+        )
+        self.checkpoints = checkpoints
+        self.points: list[dict[str, float]] = []
+        self.next_at: int | None = None
+        self.best_return = -float("inf")
+
+    def evaluate(self, learner: Learner) -> dict[str, Any]:
+        metrics, _ = tasks.score(self.env_cfg, learner.policy(), self.seeds, self.protocol)
+        point = {"frames": learner.frames_done, **{k: v for k, v in metrics.items() if isinstance(v, float)}}
+        self.points.append(point)
+        self.log.log(point, learner.frames_done, prefix="eval")
+        plots.curve(self.points, self.folder / "curve.png", f"{self.env_cfg.name}: evaluation during training")
+        (self.folder / "curve.json").write_text(json.dumps(self.points, indent=1) + "\n")
+        if point["return"] > self.best_return:
+            self.best_return = point["return"]
+            self.checkpoints.save(learner, "best.pt")
+        return point
+
+    def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
+        if self.next_at is None:
+            self.next_at = (learner.frames_done // self.every + 1) * self.every
+        if learner.frames_done >= self.next_at:
+            point = self.evaluate(learner)
+            stats["eval_return"] = point["return"]
+            self.next_at += self.every
+
+
+class Progress:
+    def __init__(self, total: int, initial: int, enabled: bool) -> None:
+        self.bar = tqdm(total=total, initial=initial, unit="frame", disable=not enabled, dynamic_ncols=True)
+        self.start, self.start_frames = time.perf_counter(), initial
+        self.recent_return: float | None = None
+
+    def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
+        self.bar.update(learner.frames_done - self.bar.n)
+        if "episode_return" in stats:
+            self.recent_return = stats["episode_return"]
+        fps = (learner.frames_done - self.start_frames) / max(1e-9, time.perf_counter() - self.start)
+        postfix = {"fps": f"{fps:.0f}"}
+        if self.recent_return is not None:
+            postfix["return"] = f"{self.recent_return:.1f}"
+        if "eval_return" in stats:
+            postfix["eval"] = f"{stats['eval_return']:.1f}"
+        self.bar.set_postfix(postfix, refresh=False)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def job(cfg: DictConfig) -> None:
+    folder = output_dir()
+    env_cfg = build.env_config(cfg.env)
+    algo_cfg = build.algo_config(cfg.algo, env_cfg)
+    protocol = build.protocol_config(cfg.protocol)
+    source = tasks.env_source(env_cfg)
+    learner = make_learner(source, algo_cfg, build.collector_config(cfg.collector), cfg.seed)
+    if cfg.resume:
+        learner.load_state_dict(load_checkpoint(cfg.resume, env_cfg, key="resume")["learner"])
+        print(f"resuming from {cfg.resume} at {learner.frames_done} frames")
+    log = TrainingLog(folder / "logs", f"{env_cfg.name}-{algo_cfg.name}")
+    resolved = OmegaConf.to_container(cfg, resolve=True)
+    checkpoints = Checkpoints(folder / "checkpoints", cfg.checkpoint_every, algo_cfg, source.identity(), resolved)
+    curve = EvaluationCurve(env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints)
+    progress = Progress(cfg.frames, learner.frames_done, cfg.progress)
+    print(
+        f"training {algo_cfg.name} on {env_cfg.name} for {cfg.frames} frames "
+        f"({cfg.collector.workers} worker{'s' if cfg.collector.workers > 1 else ''}), seed {cfg.seed}"
+    )
+    started = time.perf_counter()
+    try:
+        learner.train(max(0, cfg.frames - learner.frames_done), [log, curve, checkpoints, progress])
+    except KeyboardInterrupt:
+        progress.close()
+        path = checkpoints.save(learner)
+        print(f"\ninterrupted at {learner.frames_done} frames; saved {path}; continue with resume={path}")
+        sys.exit(130)
+    progress.close()
+    wall = time.perf_counter() - started
+    last = checkpoints.save(learner)
+    if not curve.points or curve.points[-1]["frames"] != learner.frames_done:
+        curve.evaluate(learner)
+    metrics, trajectory = tasks.score(env_cfg, learner.policy(), list(cfg.final_eval_seeds), protocol)
+    metrics = {
+        "env": env_cfg.name,
+        "algo": algo_cfg.name,
+        "seed": cfg.seed,
+        "frames": learner.frames_done,
+        "train_wall_s": round(wall, 1),
+        "eval_seeds": list(cfg.final_eval_seeds),
+        **metrics,
+    }
+    (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if trajectory is not None:
+        plots.space_time(trajectory, folder / "space_time.png", f"space-time: {algo_cfg.name} on {env_cfg.name}")
+        plots.velocity(trajectory, folder / "velocity.png", f"velocities: {algo_cfg.name} on {env_cfg.name}")
+    summary = ", ".join(f"{k}={v:.3f}" for k, v in metrics.items() if isinstance(v, float) and not k.endswith("_std"))
+    print(f"done: {learner.frames_done} frames in {wall:.0f} s; {summary}")
+    print(f"wrote {last}, {folder}/metrics.json, curve.png, logs/")
+
+
+def main() -> None:
+    run("train", check, job)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,69 @@
+"""Collectors over worker processes: TorchRL's MultiSyncCollector, or RayCollector for clusters.
+
+Training envs always live in worker processes, even with one worker: libsumo allows one
+simulation per process, and this keeps the learner's own process free for evaluation.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.envs import Compose, EnvBase, RewardSum, StepCounter, TransformedEnv
+from torchrl.weight_update import SharedMemWeightSyncScheme
+
+from marl.config import CollectorConfig
+from marl.envs import EnvMaker
+
+
+class WithEpisodeStats:
+    """Picklable env factory adding the episode return and length to every step."""
+
+    def __init__(self, make: EnvMaker) -> None:
+        self.make = make
+
+    def __call__(self) -> EnvBase:
+        return TransformedEnv(self.make(), Compose(RewardSum(), StepCounter()))
+
+
+def make_collector(
+    make: EnvMaker,
+    policy: Any,
+    cfg: CollectorConfig,
+    frames_per_batch: int,
+    total_frames: int,
+    seed: int,
+    init_random_frames: int = 0,
+):
+    makers = [WithEpisodeStats(make)] * cfg.workers
+    if cfg.backend == "ray":
+        from torchrl.collectors.distributed import RayCollector
+
+        init = {"address": cfg.ray_address} if cfg.ray_address else {"num_cpus": cfg.workers}
+        init["log_to_driver"] = False  # workers would print their policy; errors still reach us
+        collector = RayCollector(
+            makers,
+            policy,
+            frames_per_batch=frames_per_batch,
+            total_frames=total_frames,
+            collector_class=Collector,
+            collector_kwargs={"init_random_frames": init_random_frames},
+            ray_init_config=init,
+            remote_configs={"num_cpus": 1},
+            sync=True,
+        )
+        collector.update_policy_weights_(policy)
+    else:
+        collector = MultiSyncCollector(
+            makers,
+            policy,
+            frames_per_batch=frames_per_batch,
+            total_frames=total_frames,
+            init_random_frames=init_random_frames,
+            cat_results="stack",
+            # Workers keep a private copy of the weights and see new ones only on
+            # update_policy_weights_(): collection never reads a half-updated network.
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
+        )
+    collector.set_seed(seed)
+    return collector

@@ -1,0 +1,109 @@
+"""Hyperparameters of every learner, in one visible place per algorithm.
+
+Defaults are the seed's tables (SPEC.md) where they exist; per-task tuning lives in
+experiments/conf/tuned/. Each ``validate`` raises ValueError naming the key and what it allows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+COLLECTOR_BACKENDS = ("process", "ray")
+
+
+@dataclass
+class CollectorConfig:
+    workers: int = 1  # env worker processes; libsumo runs one simulation per process
+    backend: str = "process"  # process: torchrl MultiSyncCollector; ray: torchrl RayCollector
+    ray_address: str | None = None  # None starts a local Ray cluster
+
+    def validate(self, key: str = "collector") -> None:
+        if self.workers < 1:
+            raise ValueError(f"{key}.workers: must be >= 1 (got {self.workers})")
+        if self.backend not in COLLECTOR_BACKENDS:
+            raise ValueError(f"{key}.backend: must be one of {', '.join(COLLECTOR_BACKENDS)} (got {self.backend!r})")
+
+
+@dataclass
+class DQNConfig:
+    """DQN, Double DQN and Dueling DQN (seed table 4.4 for the ring)."""
+
+    name: str = "dqn"
+    double: bool = False
+    dueling: bool = False
+    num_cells: list[int] = field(default_factory=lambda: [128, 128, 128])
+    lr: float = 1e-4
+    gamma: float = 0.99
+    batch_size: int = 32
+    buffer_size: int = 1_000_000
+    frames_per_batch: int = 200  # frames collected between rounds of updates
+    train_every: int = 1  # one gradient step per this many frames
+    target_update: int = 50  # gradient steps between hard target updates (seed: 50)
+    eps_init: float = 1.0
+    eps_end: float = 0.05
+    eps_frames: int = 50_000  # frames over which epsilon anneals linearly
+    init_random_frames: int = 1000  # uniformly random actions before learning starts
+    grad_clip: float = 10.0
+    loss: str = "l2"  # l2 or smooth_l1
+
+    def validate(self, key: str = "algo") -> None:
+        _positive(key, self, "lr", "batch_size", "buffer_size", "frames_per_batch", "train_every", "target_update")
+        _unit(key, self, "gamma", "eps_init", "eps_end")
+        if self.eps_end > self.eps_init:
+            raise ValueError(f"{key}.eps_end: must be <= eps_init={self.eps_init} (got {self.eps_end})")
+        if self.loss not in ("l2", "smooth_l1"):
+            raise ValueError(f"{key}.loss: must be l2 or smooth_l1 (got {self.loss!r})")
+        _cells(key, self.num_cells)
+
+
+@dataclass
+class PPOConfig:
+    """Clipped PPO with GAE. Continuous actions: a tanh-squashed Gaussian within the action bounds."""
+
+    name: str = "ppo"
+    num_cells: list[int] = field(default_factory=lambda: [64, 64])
+    lr: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 0.0
+    critic_coeff: float = 0.5
+    critic_loss: str = "smooth_l1"  # smooth_l1 or l2
+    frames_per_batch: int = 2048
+    epochs: int = 10
+    minibatch_size: int = 64
+    grad_clip: float = 0.5
+    reward_scale: float = 1.0  # rewards are multiplied by this before GAE
+    # Subtract the running mean reward before GAE (reward centering, Naik et al. 2024): with
+    # gamma near 1 the value is otherwise a large offset the critic is slow to fit.
+    reward_center: bool = False
+    init_log_std: float = 0.0  # continuous actions: initial log std of the Gaussian (pre-tanh)
+    anneal_lr: bool = False
+
+    def validate(self, key: str = "algo") -> None:
+        _positive(key, self, "lr", "frames_per_batch", "epochs", "minibatch_size", "clip_epsilon", "reward_scale")
+        _unit(key, self, "gamma", "gae_lambda")
+        if self.critic_loss not in ("smooth_l1", "l2"):
+            raise ValueError(f"{key}.critic_loss: must be smooth_l1 or l2 (got {self.critic_loss!r})")
+        if self.minibatch_size > self.frames_per_batch:
+            raise ValueError(f"{key}.minibatch_size: must be <= frames_per_batch={self.frames_per_batch}")
+        _cells(key, self.num_cells)
+
+
+def _positive(key: str, cfg: object, *names: str) -> None:
+    for name in names:
+        value = getattr(cfg, name)
+        if not value > 0:
+            raise ValueError(f"{key}.{name}: must be > 0 (got {value})")
+
+
+def _unit(key: str, cfg: object, *names: str) -> None:
+    for name in names:
+        value = getattr(cfg, name)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"{key}.{name}: must be in [0, 1] (got {value})")
+
+
+def _cells(key: str, cells: list[int]) -> None:
+    if not cells or min(cells) < 1:
+        raise ValueError(f"{key}.num_cells: must be a non-empty list of layer widths >= 1 (got {list(cells)})")

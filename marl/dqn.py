@@ -1,0 +1,84 @@
+"""DQN, Double DQN and Dueling DQN from TorchRL's parts.
+
+collector -> TensorDictReplayBuffer -> DQNLoss (double optional) -> Adam -> HardUpdate,
+with EGreedyModule exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
+freely with ``algo.double``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.modules import EGreedyModule, QValueActor
+from torchrl.objectives import DQNLoss, HardUpdate
+
+from marl.learner import Learner
+from marl.networks import dueling_q_net, mlp
+
+
+class DQNLearner(Learner):
+    name = "dqn"
+
+    def _build(self) -> None:
+        cfg, spec = self.cfg, self.source.action_spec
+        if not self.source.discrete:
+            actions = self.source.identity()["actions"]
+            raise ValueError(f"algo={cfg.name}: needs discrete actions; this env has {actions}")
+        n_obs = self.source.observation_shape[-1]
+        net = dueling_q_net(spec.n, cfg.num_cells) if cfg.dueling else mlp(n_obs, spec.n, cfg.num_cells)
+        self.actor = QValueActor(net, in_keys=["observation"], spec=spec)
+        self.actor(TensorDict({"observation": torch.zeros(self.source.observation_shape)}, []))  # lazy layers
+        self.exploration = EGreedyModule(spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames)
+        self.loss = DQNLoss(
+            self.actor, delay_value=True, double_dqn=cfg.double, loss_function=cfg.loss, action_space=spec
+        )
+        self.loss.make_value_estimator(gamma=cfg.gamma)
+        self.target = HardUpdate(self.loss, value_network_update_interval=cfg.target_update)
+        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
+        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
+
+    def _collection_policy(self) -> TensorDictModule:
+        return TensorDictSequential(self.actor, self.exploration)
+
+    def _greedy_actor(self) -> TensorDictModule:
+        return self.actor
+
+    def _init_random_frames(self) -> int:
+        return self.cfg.init_random_frames if self.frames_done == 0 else 0
+
+    def _learn(self, batch: TensorDictBase) -> dict[str, float]:
+        cfg = self.cfg
+        flat = batch.reshape(-1)
+        self.buffer.extend(flat)
+        self.exploration.step(flat.numel())
+        if len(self.buffer) < max(cfg.batch_size, cfg.init_random_frames):
+            return {"epsilon": self.exploration.eps.item()}
+        losses = []
+        for _ in range(max(1, flat.numel() // cfg.train_every)):
+            loss = self.loss(self.buffer.sample())["loss"]
+            self.optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.grad_clip)
+            self.optimizer.step()
+            self.target.step()
+            self.updates_done += 1
+            losses.append(loss.item())
+        return {"loss": sum(losses) / len(losses), "epsilon": self.exploration.eps.item()}
+
+    def _state(self) -> dict[str, Any]:
+        return {
+            "loss": self.loss.state_dict(),  # the Q-network and its target copy
+            "optimizer": self.optimizer.state_dict(),
+            "exploration": self.exploration.state_dict(),
+            "target_update_counter": self.target.counter,
+        }
+
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.exploration.load_state_dict(state["exploration"])
+        self.target.counter = state["target_update_counter"]

@@ -1,0 +1,157 @@
+"""The one learner API every algorithm implements, traffic and robots alike.
+
+learner = make_learner(source, algo_cfg, collector_cfg, seed)
+learner.train(frames, callbacks=[...])   # callbacks(learner, stats) after every batch
+policy = learner.policy()                # act(obs, info) -> action, reset()
+learner.state_dict() / learner.load_state_dict(state)
+"""
+
+from __future__ import annotations
+
+import random
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModule
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from marl.collect import make_collector
+from marl.config import CollectorConfig
+from marl.envs import EnvSource
+
+Callback = Callable[["Learner", dict[str, float]], None]
+
+
+class LearnedPolicy:
+    """A trained actor with a controller's call shape: numpy observation in, env action out."""
+
+    def __init__(self, actor: TensorDictModule, discrete: bool) -> None:
+        self.actor = actor
+        self.discrete = discrete
+
+    def act(self, obs: Any, info: dict | None = None) -> Any:
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            td = TensorDict({"observation": torch.as_tensor(np.asarray(obs), dtype=torch.float32)}, batch_size=[])
+            action = self.actor(td)["action"]
+        return int(action.item()) if self.discrete else action.numpy()
+
+    def reset(self) -> None:
+        pass
+
+
+def rng_state() -> dict[str, Any]:
+    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+
+
+def set_rng_state(state: dict[str, Any]) -> None:
+    torch.set_rng_state(state["torch"])
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+
+
+class Learner(ABC):
+    name: str
+
+    def __init__(self, source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> None:
+        cfg.validate()
+        collector.validate()
+        self.source, self.cfg, self.collector_cfg, self.seed = source, cfg, collector, seed
+        self.frames_done = 0
+        self.updates_done = 0
+        torch.manual_seed(seed)
+        np.random.seed(seed % 2**32)
+        random.seed(seed)
+        self._build()
+
+    # -- what each algorithm provides ---------------------------------------------------------
+
+    @abstractmethod
+    def _build(self) -> None:
+        """Networks, loss, optimiser and the rest, from ``self.source`` and ``self.cfg``."""
+
+    @abstractmethod
+    def _collection_policy(self) -> TensorDictModule:
+        """The exploring policy the collector runs."""
+
+    @abstractmethod
+    def _greedy_actor(self) -> TensorDictModule:
+        """The deterministic actor behind ``policy()``."""
+
+    @abstractmethod
+    def _learn(self, batch: TensorDictBase) -> dict[str, float]:
+        """Update from one collected batch; return scalars to log."""
+
+    @abstractmethod
+    def _state(self) -> dict[str, Any]: ...
+
+    @abstractmethod
+    def _load_state(self, state: dict[str, Any]) -> None: ...
+
+    def _frames_per_batch(self) -> int:
+        return self.cfg.frames_per_batch
+
+    def _init_random_frames(self) -> int:
+        return 0
+
+    # -- the API ------------------------------------------------------------------------------
+
+    def train(self, frames: int, callbacks: Sequence[Callback] = ()) -> None:
+        """Collect and learn from ``frames`` more frames (rounded up to whole batches)."""
+        per_batch = self._frames_per_batch()
+        total = -(-frames // per_batch) * per_batch
+        policy = self._collection_policy()
+        collector = make_collector(
+            self.source.make,
+            policy,
+            self.collector_cfg,
+            per_batch,
+            total,
+            seed=self.seed + self.frames_done,  # a resumed run continues on fresh episodes
+            init_random_frames=self._init_random_frames(),
+        )
+        try:
+            for batch in collector:
+                stats = self._learn(batch)
+                self.frames_done += batch.numel()
+                collector.update_policy_weights_(policy)
+                stats.update(episode_stats(batch))
+                stats["frames"] = float(self.frames_done)
+                for callback in callbacks:
+                    callback(self, stats)
+        finally:
+            collector.shutdown()
+
+    def policy(self) -> LearnedPolicy:
+        return LearnedPolicy(self._greedy_actor(), self.source.discrete)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "frames_done": self.frames_done,
+            "updates_done": self.updates_done,
+            "rng": rng_state(),
+            **self._state(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.frames_done = int(state["frames_done"])
+        self.updates_done = int(state["updates_done"])
+        self._load_state(state)
+        set_rng_state(state["rng"])
+
+
+def episode_stats(batch: TensorDictBase) -> dict[str, float]:
+    """Mean return and length of the episodes that ended in this batch (if any)."""
+    done = batch["next", "done"].squeeze(-1)
+    if not done.any():
+        return {}
+    returns = batch["next", "episode_reward"].squeeze(-1)[done]
+    lengths = batch["next", "step_count"].squeeze(-1)[done].float()
+    return {
+        "episode_return": returns.mean().item(),
+        "episode_length": lengths.mean().item(),
+        "episodes": float(done.sum().item()),
+    }

@@ -1,0 +1,134 @@
+"""PPO from TorchRL's parts: collector -> GAE -> ClipPPOLoss over shuffled minibatches -> Adam.
+
+Continuous actions: a Gaussian with a state-independent scale, squashed by tanh into the
+action bounds (TanhNormal). Discrete actions: a categorical over the logits.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModule
+from tensordict.nn.distributions import AddStateIndependentNormalScale
+from torch import nn
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data.replay_buffers.samplers import SamplerWithoutReplacement
+from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from marl.learner import Learner
+from marl.networks import mlp
+
+
+class PPOLearner(Learner):
+    name = "ppo"
+
+    def _build(self) -> None:
+        cfg, spec = self.cfg, self.source.action_spec
+        n_obs = self.source.observation_shape[-1]
+        if self.source.discrete:
+            logits = TensorDictModule(mlp(n_obs, spec.n, cfg.num_cells), ["observation"], ["logits"])
+            self.actor = ProbabilisticActor(
+                logits,
+                in_keys=["logits"],
+                spec=spec,
+                distribution_class=torch.distributions.Categorical,
+                return_log_prob=True,
+            )
+        else:
+            n_act = spec.shape[-1]
+            body = nn.Sequential(
+                mlp(n_obs, n_act, cfg.num_cells),
+                AddStateIndependentNormalScale(n_act, init_value=cfg.init_log_std),
+            )
+            params = TensorDictModule(body, ["observation"], ["loc", "scale"])
+            self.actor = ProbabilisticActor(
+                params,
+                in_keys=["loc", "scale"],
+                spec=spec,
+                distribution_class=TanhNormal,
+                distribution_kwargs={"low": spec.space.low, "high": spec.space.high},
+                return_log_prob=True,
+            )
+        self.critic = ValueOperator(mlp(n_obs, 1, cfg.num_cells), in_keys=["observation"])
+        probe = TensorDict({"observation": torch.zeros(self.source.observation_shape)}, [])
+        self.actor(probe)
+        self.critic(probe)
+        self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
+        self.loss = ClipPPOLoss(
+            self.actor,
+            self.critic,
+            clip_epsilon=cfg.clip_epsilon,
+            entropy_bonus=cfg.entropy_coeff > 0,
+            entropy_coeff=cfg.entropy_coeff,
+            critic_coeff=cfg.critic_coeff,
+            normalize_advantage=True,
+            loss_critic_type=cfg.critic_loss,
+        )
+        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
+        self.buffer = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(cfg.frames_per_batch),
+            sampler=SamplerWithoutReplacement(),
+            batch_size=cfg.minibatch_size,
+        )
+        self._lr_horizon: int | None = None
+        self.reward_sum, self.reward_count = 0.0, 0  # for reward centering
+
+    def _collection_policy(self) -> TensorDictModule:
+        return self.actor
+
+    def _greedy_actor(self) -> TensorDictModule:
+        return self.actor
+
+    def train(self, frames: int, callbacks=()) -> None:
+        self._lr_horizon = self.frames_done + frames  # for anneal_lr
+        super().train(frames, callbacks)
+
+    def _learn(self, batch: TensorDictBase) -> dict[str, float]:
+        cfg = self.cfg
+        batch = batch.clone()
+        reward = batch["next", "reward"]
+        if cfg.reward_center:
+            self.reward_sum += reward.sum().item()
+            self.reward_count += reward.numel()
+            reward = reward - self.reward_sum / self.reward_count
+        batch["next", "reward"] = reward * cfg.reward_scale
+        if cfg.anneal_lr and self._lr_horizon:
+            for group in self.optimizer.param_groups:
+                group["lr"] = cfg.lr * max(0.0, 1.0 - self.frames_done / self._lr_horizon)
+        totals: dict[str, float] = {}
+        count = 0
+        for _ in range(cfg.epochs):
+            with torch.no_grad():
+                self.advantage(batch)
+            self.buffer.empty()
+            self.buffer.extend(batch.reshape(-1))
+            for minibatch in self.buffer:
+                losses = self.loss(minibatch)
+                loss = losses["loss_objective"] + losses["loss_critic"] + losses.get("loss_entropy", 0.0)
+                self.optimizer.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.grad_clip)
+                self.optimizer.step()
+                self.updates_done += 1
+                count += 1
+                for key in ("loss_objective", "loss_critic", "entropy", "kl_approx"):
+                    if key in losses.keys():
+                        totals[key] = totals.get(key, 0.0) + losses[key].mean().item()
+        return {key: value / count for key, value in totals.items()}
+
+    def _state(self) -> dict[str, Any]:
+        return {
+            "loss": self.loss.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "reward_sum": self.reward_sum,
+            "reward_count": self.reward_count,
+        }
+
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.reward_sum, self.reward_count = state["reward_sum"], state["reward_count"]

@@ -1,0 +1,142 @@
+"""The learner API on real envs: every algorithm trains, checkpoints reload exactly, resume continues."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from experiments import tasks
+from experiments.schema import CartPoleSchema, RingEnvSchema
+from marl import CollectorConfig, DQNConfig, PPOConfig, make_learner
+from marl import checkpoint as ckpt
+
+SHORT_RING = {"warmup_s": 1.0, "horizon_s": 10.0}
+
+ALGOS = {
+    "dqn": DQNConfig(name="dqn", frames_per_batch=50, init_random_frames=50, batch_size=16, num_cells=[16]),
+    "double_dqn": DQNConfig(
+        name="double_dqn", double=True, frames_per_batch=50, init_random_frames=50, batch_size=16, num_cells=[16]
+    ),
+    "dueling_dqn": DQNConfig(
+        name="dueling_dqn", dueling=True, frames_per_batch=50, init_random_frames=50, batch_size=16, num_cells=[16, 16]
+    ),
+    "dueling_double_dqn": DQNConfig(
+        name="dueling_dqn",
+        dueling=True,
+        double=True,
+        frames_per_batch=50,
+        init_random_frames=50,
+        batch_size=16,
+        num_cells=[16, 16],
+    ),
+    "ppo": PPOConfig(frames_per_batch=100, minibatch_size=50, epochs=2, num_cells=[16]),
+}
+
+
+def ring(action="continuous"):
+    return RingEnvSchema(action=action, **SHORT_RING)
+
+
+def source_for(env_name, algo):
+    if env_name == "cartpole":
+        return tasks.env_source(CartPoleSchema())
+    return tasks.env_source(ring("continuous" if algo == "ppo" else "discrete"))
+
+
+@pytest.mark.parametrize("env_name", ["ring", "cartpole"])
+@pytest.mark.parametrize("algo", list(ALGOS))
+def test_every_algorithm_trains_a_few_hundred_frames(env_name, algo):
+    learner = make_learner(source_for(env_name, algo), ALGOS[algo], CollectorConfig(), seed=0)
+    before = [p.detach().clone() for p in learner.loss.parameters()]
+    seen = []
+    learner.train(300, [lambda lr, stats: seen.append(stats)])
+    assert learner.frames_done == 300 and seen[-1]["frames"] == 300
+    assert learner.updates_done > 0
+    after = list(learner.loss.parameters())
+    assert any(not torch.equal(b, a) for b, a in zip(before, after)), "no parameter moved"
+
+
+def test_ppo_on_discrete_ring_actions():
+    learner = make_learner(tasks.env_source(ring("discrete")), ALGOS["ppo"], CollectorConfig(), seed=0)
+    learner.train(100)
+    assert learner.policy().act(np.zeros(3, np.float32)) in (0, 1)
+
+
+def test_dqn_refuses_continuous_actions():
+    with pytest.raises(ValueError, match="needs discrete actions"):
+        make_learner(tasks.env_source(ring("continuous")), ALGOS["dqn"], CollectorConfig(), seed=0)
+
+
+@pytest.mark.parametrize("algo", ["dueling_dqn", "ppo"])
+def test_checkpoint_reloads_to_identical_actions(algo, tmp_path):
+    source = source_for("ring", algo)
+    learner = make_learner(source, ALGOS[algo], CollectorConfig(), seed=3)
+    learner.train(200)
+    path = tmp_path / "last.pt"
+    ckpt.save(path, learner, algo, dataclasses.asdict(ALGOS[algo]), source.identity(), {"seed": 3})
+    payload = ckpt.load(path)
+    reloaded = make_learner(source, type(ALGOS[algo])(**payload["algo_config"]), CollectorConfig(), seed=99)
+    reloaded.load_state_dict(payload["learner"])
+    observations = np.random.default_rng(0).uniform(0, 1, (50, 3)).astype(np.float32)
+    first, second = learner.policy(), reloaded.policy()
+    actions = [(first.act(o), second.act(o)) for o in observations]
+    assert all(np.array_equal(a, b) for a, b in actions)
+    assert len({str(a) for a, _ in actions}) > 1 or algo == "dueling_dqn"  # not a constant by construction
+    assert payload["versions"]["torch"].startswith("2.13.0") and payload["git_commit"]
+
+
+def test_resume_continues_frames_and_rng_streams(tmp_path):
+    source = source_for("cartpole", "dqn")
+    learner = make_learner(source, ALGOS["dqn"], CollectorConfig(), seed=0)
+    learner.train(200)
+    path = tmp_path / "ckpt.pt"
+    ckpt.save(path, learner, "dqn", dataclasses.asdict(ALGOS["dqn"]), source.identity(), {})
+    expected_draw = torch.rand(4)  # what the stream gives right after the save
+    eps = learner.exploration.eps.item()
+    resumed = make_learner(source, ALGOS["dqn"], CollectorConfig(), seed=12345)
+    resumed.load_state_dict(ckpt.load(path)["learner"])
+    assert resumed.frames_done == 200 and resumed.exploration.eps.item() == eps
+    assert torch.equal(torch.rand(4), expected_draw)
+    resumed.train(100)
+    assert resumed.frames_done == 300
+
+
+def test_same_seed_gives_the_same_result():
+    def run():
+        learner = make_learner(source_for("cartpole", "ppo"), ALGOS["ppo"], CollectorConfig(), seed=7)
+        learner.train(300)
+        return [p.detach().clone() for p in learner.loss.parameters()]
+
+    first, second = run(), run()
+    assert all(torch.equal(a, b) for a, b in zip(first, second))
+
+
+def test_checkpoint_for_another_env_is_refused(tmp_path):
+    cart = source_for("cartpole", "ppo")
+    learner = make_learner(cart, ALGOS["ppo"], CollectorConfig(), seed=0)
+    path = tmp_path / "cart.pt"
+    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), cart.identity(), {})
+    with pytest.raises(ckpt.CheckpointMismatch, match="trained on env=cartpole"):
+        ckpt.check_matches(ckpt.load(path), source_for("ring", "ppo").identity())
+    with pytest.raises(ckpt.CheckpointMismatch, match="algo=ppo"):
+        ckpt.check_matches(ckpt.load(path), cart.identity(), algo="dqn")
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ckpt.CheckpointMismatch, match="not a readable checkpoint"):
+        ckpt.load(tmp_path / "junk.pt")
+
+
+def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
+    source = source_for("cartpole", "ppo")
+    learner = make_learner(source, ALGOS["ppo"], CollectorConfig(), seed=0)
+    path = tmp_path / "last.pt"
+    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), source.identity(), {})
+    good = path.read_bytes()
+
+    def crash(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(torch, "save", crash)
+    with pytest.raises(OSError):
+        ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), source.identity(), {})
+    assert path.read_bytes() == good and list(tmp_path.iterdir()) == [path]

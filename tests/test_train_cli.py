@@ -1,0 +1,141 @@
+"""experiments.train and evaluate with checkpoints, end to end through the command line."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests.test_cli import run_cli
+
+CARTPOLE_PPO = ["env=cartpole", "algo=ppo", "algo.frames_per_batch=200", "algo.minibatch_size=100", "progress=false"]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train") / "run"
+    result = run_cli(
+        "experiments.train",
+        *CARTPOLE_PPO,
+        "frames=600",
+        "eval_every=200",
+        "checkpoint_every=400",
+        "final_eval_seeds=[0,1]",
+        f"hydra.run.dir={out}",
+    )
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+def test_train_writes_logs_curve_checkpoints_and_metrics(trained):
+    assert (trained / "checkpoints" / "last.pt").exists()
+    assert list((trained / "checkpoints").glob("frames_*.pt"))
+    assert (trained / "curve.png").stat().st_size > 5_000
+    assert len(json.loads((trained / "curve.json").read_text())) == 3
+    assert list((trained / "logs").rglob("*.csv")) and list((trained / "logs").rglob("events.out.tfevents*"))
+    metrics = json.loads((trained / "metrics.json").read_text())
+    assert metrics["frames"] == 600 and metrics["algo"] == "ppo" and metrics["seeds"] == 2
+    assert "return" in metrics
+    assert "algo" in (trained / ".hydra" / "config.yaml").read_text()
+
+
+def test_evaluate_scores_a_checkpoint_like_a_controller(trained, tmp_path):
+    result = run_cli(
+        "experiments.evaluate",
+        "env=cartpole",
+        f"checkpoint={trained}/checkpoints/last.pt",
+        "episodes=2",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "metrics.json").read_text())["episodes"] == 2
+
+
+def test_checkpoint_for_another_env_is_refused_in_one_line(trained, tmp_path):
+    result = run_cli(
+        "experiments.evaluate",
+        "env=ring",
+        f"checkpoint={trained}/checkpoints/last.pt",
+        f"hydra.run.dir={tmp_path / 'x'}",
+    )
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith("error: checkpoint: trained on env=cartpole")
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_resume_continues_the_frame_counter(trained, tmp_path):
+    result = run_cli(
+        "experiments.train",
+        *CARTPOLE_PPO,
+        "frames=1000",
+        f"resume={trained}/checkpoints/last.pt",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    assert "resuming from" in result.stdout and "at 600 frames" in result.stdout
+    assert json.loads((tmp_path / "metrics.json").read_text())["frames"] == 1000
+
+
+@pytest.mark.parametrize(
+    ("overrides", "start"),
+    [
+        (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, ppo"),
+        (["frames=-1"], "error: frames: must be >= 1"),
+        (["resume=/no/such.pt"], "error: resume: no checkpoint file at /no/such.pt"),
+        (["env=ring", "algo=dqn", "env.action=continuous"], "error: env.action: algo=dqn needs discrete actions"),
+        (["algo.lr=-1"], "error: algo.lr: must be > 0"),
+        (["collector.workers=0"], "error: collector.workers: must be >= 1"),
+    ],
+)
+def test_bad_training_overrides_get_one_line(overrides, start, tmp_path):
+    result = run_cli("experiments.train", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith(start), result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_multirun_sweeps_algorithms(tmp_path):
+    result = run_cli(
+        "experiments.train",
+        "-m",
+        "env=cartpole",
+        "algo=dqn,ppo",
+        "frames=200",
+        "progress=false",
+        "algo.frames_per_batch=100",
+        "final_eval_seeds=[0]",
+        f"hydra.sweep.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    runs = sorted(p.parent.name for p in tmp_path.rglob("metrics.json"))
+    assert len(runs) == 2 and any("dqn" in r for r in runs) and any("ppo" in r for r in runs)
+
+
+def test_ctrl_c_saves_a_checkpoint_before_exiting(tmp_path):
+    command = [sys.executable, "-m", "experiments.train", *CARTPOLE_PPO, "frames=10000000", f"hydra.run.dir={tmp_path}"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not list((tmp_path / "logs").rglob("*.csv")) and time.time() < deadline:  # training has begun
+        time.sleep(0.5)
+    time.sleep(2)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "interrupted at" in out and (tmp_path / "checkpoints" / "last.pt").exists()
+
+
+def test_ray_backend_with_a_local_two_worker_cluster(tmp_path):
+    pytest.importorskip("ray")
+    result = run_cli(
+        "experiments.train",
+        *CARTPOLE_PPO,
+        "frames=400",
+        "collector.backend=ray",
+        "collector.workers=2",
+        "final_eval_seeds=[0]",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "metrics.json").read_text())["frames"] == 400
