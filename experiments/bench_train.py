@@ -2,6 +2,7 @@
 
     python -m experiments.bench_train                      # dqn and ppo, 1 and 2 workers
     python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
+    python -m experiments.bench_train algos=[dqn] 'overrides=[algo.train_every=1]'  # train-config overrides
 
 Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
 starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/ring_*).
@@ -30,9 +31,9 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError("algos", f"unknown {unknown}; choose from dqn, double_dqn, dueling_dqn, ppo")
 
 
-def train_config(algo: str) -> DictConfig:
-    """The algo and env config that `experiments.train env=ring algo=ALGO` would use."""
-    return compose("train", overrides=[f"algo={algo}", "env=ring"])
+def train_config(algo: str, overrides: list[str]) -> DictConfig:
+    """The algo and env config that `experiments.train env=ring algo=ALGO OVERRIDES` would use."""
+    return compose("train", overrides=[f"algo={algo}", "env=ring", *overrides])
 
 
 def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> float:
@@ -48,11 +49,10 @@ def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> 
 
 
 def job(cfg: DictConfig) -> None:
-    from hydra import initialize_config_module
-
     rows = {}
-    with initialize_config_module("experiments.conf", version_base="1.3"):
-        train_cfgs = {algo: train_config(algo) for algo in cfg.algos}
+    train_cfgs = {
+        algo: train_config(algo, list(cfg.overrides)) for algo in cfg.algos
+    }  # inside Hydra: compose needs no init
     for algo, train_cfg in train_cfgs.items():
         rows[algo] = {}
         for workers in cfg.workers:

@@ -108,6 +108,7 @@ class BenchTrainSchema:
     algos: list[str] = field(default_factory=lambda: ["dqn", "ppo"])
     workers: list[int] = field(default_factory=lambda: [1, 2])
     frames: int = 30_000  # timed frames per cell
+    overrides: list[str] = field(default_factory=list)  # applied to each algo's train config
     seed: int = 0
 
 

@@ -64,13 +64,17 @@ def episode_return(trajectory: Any, env_cfg: Any) -> float:
     return float((speeds - env_cfg.accel_penalty * effort).sum())
 
 
+MEASURED = ("saturated_velocity", "speed_std", "mean_speed", "av_mean_abs_accel", "return")
+
+
 def mean_metrics(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Means over seeds; the measured metrics also get their std over seeds (``<key>_std``)."""
     out: dict[str, Any] = {}
     for key, value in runs[0].items():
         values = [run[key] for run in runs]
         if isinstance(value, float):
             out[key] = float(np.mean(values))
-            if len(runs) > 1:
+            if key in MEASURED and len(runs) > 1:
                 out[f"{key}_std"] = float(np.std(values))
         elif key == "collisions":
             out[key] = int(sum(values))

@@ -51,9 +51,9 @@ def check(cfg: DictConfig) -> None:
 class Checkpoints:
     """Periodic checkpoints and last.pt, all written atomically."""
 
-    def __init__(self, folder: Path, every: int, algo: Any, identity: dict, config: dict) -> None:
+    def __init__(self, folder: Path, every: int, algo: Any, identity: dict, config: dict, start: int) -> None:
         self.folder, self.every, self.algo, self.identity, self.config = folder, every, algo, identity, config
-        self.next_at: int | None = None
+        self.next_at = (start // every + 1) * every
 
     def save(self, learner: Learner, name: str = "last.pt") -> Path:
         path = self.folder / name
@@ -61,12 +61,10 @@ class Checkpoints:
         return path
 
     def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
-        if self.next_at is None:
-            self.next_at = (learner.frames_done // self.every + 1) * self.every
         if learner.frames_done >= self.next_at:
             self.save(learner, f"frames_{learner.frames_done:09d}.pt")
             self.save(learner)
-            self.next_at += self.every
+            self.next_at = (learner.frames_done // self.every + 1) * self.every
 
 
 class EvaluationCurve:
@@ -81,18 +79,12 @@ class EvaluationCurve:
         folder: Path,
         log: TrainingLog,
         checkpoints: Checkpoints,
+        start: int,
     ):
-        self.env_cfg, self.protocol, self.seeds, self.every, self.folder, self.log = (
-            env_cfg,
-            protocol,
-            list(seeds),
-            every,
-            folder,
-            log,
-        )
-        self.checkpoints = checkpoints
+        self.env_cfg, self.protocol, self.seeds, self.every = env_cfg, protocol, list(seeds), every
+        self.folder, self.log, self.checkpoints = folder, log, checkpoints
         self.points: list[dict[str, float]] = []
-        self.next_at: int | None = None
+        self.next_at = (start // every + 1) * every
         self.best_return = -float("inf")
 
     def evaluate(self, learner: Learner) -> dict[str, Any]:
@@ -108,12 +100,10 @@ class EvaluationCurve:
         return point
 
     def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
-        if self.next_at is None:
-            self.next_at = (learner.frames_done // self.every + 1) * self.every
         if learner.frames_done >= self.next_at:
             point = self.evaluate(learner)
             stats["eval_return"] = point["return"]
-            self.next_at += self.every
+            self.next_at = (learner.frames_done // self.every + 1) * self.every
 
 
 class Progress:
@@ -150,8 +140,12 @@ def job(cfg: DictConfig) -> None:
         print(f"resuming from {cfg.resume} at {learner.frames_done} frames")
     log = TrainingLog(folder / "logs", f"{env_cfg.name}-{algo_cfg.name}")
     resolved = OmegaConf.to_container(cfg, resolve=True)
-    checkpoints = Checkpoints(folder / "checkpoints", cfg.checkpoint_every, algo_cfg, source.identity(), resolved)
-    curve = EvaluationCurve(env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints)
+    checkpoints = Checkpoints(
+        folder / "checkpoints", cfg.checkpoint_every, algo_cfg, source.identity(), resolved, learner.frames_done
+    )
+    curve = EvaluationCurve(
+        env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints, learner.frames_done
+    )
     progress = Progress(cfg.frames, learner.frames_done, cfg.progress)
     print(
         f"training {algo_cfg.name} on {env_cfg.name} for {cfg.frames} frames "

@@ -36,7 +36,7 @@ def test_train_writes_logs_curve_checkpoints_and_metrics(trained):
     assert len(json.loads((trained / "curve.json").read_text())) == 3
     assert list((trained / "logs").rglob("*.csv")) and list((trained / "logs").rglob("events.out.tfevents*"))
     metrics = json.loads((trained / "metrics.json").read_text())
-    assert metrics["frames"] == 600 and metrics["algo"] == "ppo" and metrics["seeds"] == 2
+    assert metrics["frames"] == 600 and metrics["algo"] == "ppo" and metrics["episodes"] == 2
     assert "return" in metrics
     assert "algo" in (trained / ".hydra" / "config.yaml").read_text()
 
@@ -102,9 +102,9 @@ def test_multirun_sweeps_algorithms(tmp_path):
         "-m",
         "env=cartpole",
         "algo=dqn,ppo",
-        "frames=200",
+        "frames=400",
         "progress=false",
-        "algo.frames_per_batch=100",
+        "algo.frames_per_batch=200",
         "final_eval_seeds=[0]",
         f"hydra.sweep.dir={tmp_path}",
     )

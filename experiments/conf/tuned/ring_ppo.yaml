@@ -1,16 +1,29 @@
 # @package _global_
-# PPO for one AV on the ring. The seed's lr 1e-6 and (512, 512, 512) MLP learn nothing in
-# budgets this machine allows; these values were tuned here (see README, Results).
+# PPO for one AV on the ring, tuned here (README, "Training on the ring"). The seed's lr 1e-6 and
+# (512, 512, 512) MLP learn nothing in budgets this machine allows. What mattered:
+# - gae_lambda 1.0 with gamma 0.999: the AV's effect on the waves shows up tens of seconds
+#   later, and a critic that sees only the AV's own three features cannot predict it; with
+#   lambda 0.97 (a 3 s horizon) PPO learned to chase its leader and waves came back;
+# - reward centering: with gamma 0.999 the value is otherwise an offset near 4000 m/s;
+# - training episodes start after the same 300 s IDM warm-up the evaluation uses, so the
+#   policy learns in the stop-and-go waves it is scored on.
+env:
+  warmup_s: 300.0
 algo:
   num_cells: [64, 64]
-  lr: 3.0e-4
-  gamma: 0.99
-  gae_lambda: 0.97
-  frames_per_batch: 6000
+  lr: 1.0e-4
+  gamma: 0.999
+  gae_lambda: 1.0
+  frames_per_batch: 12000
   epochs: 10
-  minibatch_size: 500
+  minibatch_size: 1000
   reward_scale: 0.1
-  init_log_std: -0.5
-frames: 600000
+  reward_center: true
+  critic_loss: l2
+  init_log_std: -1.0
+collector:
+  workers: 2
+frames: 1200000
 eval_every: 60000
-checkpoint_every: 120000
+eval_seeds: [1000, 1001]
+checkpoint_every: 240000
