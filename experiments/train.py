@@ -151,6 +151,8 @@ def job(cfg: DictConfig) -> None:
         f"training {algo_cfg.name} on {env_cfg.name} for {cfg.frames} frames "
         f"({cfg.collector.workers} worker{'s' if cfg.collector.workers > 1 else ''}), seed {cfg.seed}"
     )
+    if learner.frames_done == 0:
+        curve.evaluate(learner)  # the untrained policy: the curve's baseline
     started = time.perf_counter()
     try:
         learner.train(max(0, cfg.frames - learner.frames_done), [log, curve, checkpoints, progress])

@@ -33,7 +33,7 @@ def test_train_writes_logs_curve_checkpoints_and_metrics(trained):
     assert (trained / "checkpoints" / "last.pt").exists()
     assert list((trained / "checkpoints").glob("frames_*.pt"))
     assert (trained / "curve.png").stat().st_size > 5_000
-    assert len(json.loads((trained / "curve.json").read_text())) == 3
+    assert [p["frames"] for p in json.loads((trained / "curve.json").read_text())] == [0, 200, 400, 600]
     assert list((trained / "logs").rglob("*.csv")) and list((trained / "logs").rglob("events.out.tfevents*"))
     metrics = json.loads((trained / "metrics.json").read_text())
     assert metrics["frames"] == 600 and metrics["algo"] == "ppo" and metrics["episodes"] == 2
