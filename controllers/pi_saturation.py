@@ -2,8 +2,9 @@
 
 The target speed U is the AV's own mean speed over the last ``history_s`` seconds, plus a
 catch-up term v_catch * clip((dx - s_lower) / (s_upper - s_lower), 0, 1). The command blends U
-with the leader's speed by alpha = clip((dx - dx_safe) / gamma, 0, 1), dx_safe = max(2 dv, 4),
-and low-pass filters it by beta = 1 - alpha / 2, dx_safe = max(2 dv, safe_gap_min). The seed's
+with the leader's speed by alpha = clip((dx - dx_safe) / gamma, 0, 1), with
+dx_safe = max(2 dv, safe_gap_min) and dv = v_lead - v, and low-pass filters it by
+beta = 1 - alpha / 2. The seed's
 table is garbled; the defaults are Flow's (SPEC.md) except ``safe_gap_min``. With Flow's 4 m an
 AV that takes over inside a jam (standstill gaps of about s0 = 2 m) has alpha = 0 for good: it
 copies its leader's speed and never opens the gap it needs. With 1 m it dissolves the wave and

@@ -21,9 +21,32 @@ from controllers import (
     PISaturationParams,
     Policy,
 )
-from experiments.schema import CONTROLLER_NAMES, ENV_NAMES, CartPoleSchema, ProtocolSchema, RingEnvSchema
+from experiments.schema import (
+    CONTROLLER_NAMES,
+    ENV_NAMES,
+    CartPoleSchema,
+    FollowerStopperSchema,
+    IDMControllerSchema,
+    PISaturationSchema,
+    ProtocolSchema,
+    RingEnvSchema,
+)
+from marl import LEARNERS
 from sumo_nets.errors import ConfigError
 from sumo_nets.ring import RingConfig, RingEnv, RingParallelEnv, validate
+
+CONTROLLER_SCHEMAS = {
+    "idm": IDMControllerSchema,
+    "follower_stopper": FollowerStopperSchema,
+    "pi_saturation": PISaturationSchema,
+}
+
+
+def seeds(values: Any, key: str) -> list[int]:
+    values = [values] if isinstance(values, int) else list(values)
+    if not values or min(values) < 0:
+        raise ConfigError(key, f"needs seeds >= 0 (got {values})")
+    return values
 
 
 def env_config(node: DictConfig) -> RingEnvSchema | CartPoleSchema:
@@ -31,6 +54,8 @@ def env_config(node: DictConfig) -> RingEnvSchema | CartPoleSchema:
     if cfg.name not in ENV_NAMES:
         raise ConfigError("env.name", f"must be one of {', '.join(ENV_NAMES)} (got {cfg.name!r})")
     if isinstance(cfg, CartPoleSchema):
+        if cfg.name != "cartpole":
+            raise ConfigError("env.name", f"env=cartpole is named cartpole (got {cfg.name!r})")
         return cfg
     if cfg.name == "cartpole":
         raise ConfigError("env.name", "cartpole is its own env group option: use env=cartpole")
@@ -56,8 +81,10 @@ def make_env(cfg: RingEnvSchema | CartPoleSchema, **overrides: Any) -> Any:
     return RingEnv(ring) if cfg.name == "ring" else RingParallelEnv(ring)
 
 
-def protocol_config(node: DictConfig, key: str = "protocol") -> ProtocolSchema:
+def protocol_config(node: DictConfig, env: Any = None, key: str = "protocol") -> ProtocolSchema:
     p: ProtocolSchema = OmegaConf.to_object(node)
+    if env is not None and is_ring(env) and p.control_s < env.step_length:
+        raise ConfigError(f"{key}.control_s", f"must be >= env.step_length={env.step_length} (got {p.control_s})")
     if p.override_s < 0:
         raise ConfigError(f"{key}.override_s", f"must be >= 0 (got {p.override_s})")
     if not 0 < p.window_s <= p.control_s:
@@ -69,8 +96,12 @@ def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controll
     cfg = OmegaConf.to_object(node)
     if not is_ring(env):
         raise ConfigError("controller", f"controllers drive ring AVs; env={env.name} takes checkpoint=PATH instead")
-    if cfg.name not in CONTROLLER_NAMES:
-        raise ConfigError(f"{key}.name", f"must be one of {', '.join(CONTROLLER_NAMES)} (got {cfg.name!r})")
+    if cfg.name not in CONTROLLER_NAMES or not isinstance(cfg, CONTROLLER_SCHEMAS[cfg.name]):
+        raise ConfigError(
+            f"{key}.name",
+            f"must name its own group option, one of {', '.join(CONTROLLER_NAMES)}"
+            f" (got {cfg.name!r}); pick another controller with controller=NAME",
+        )
     if env.action != "continuous":
         raise ConfigError(
             "env.action", f"controller={cfg.name} commands accelerations: needs continuous (got {env.action})"
@@ -80,8 +111,8 @@ def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controll
             raise ConfigError(f"{key}.desired_speed", f"must be > 0 (got {cfg.desired_speed})")
         if len(cfg.dx0) != 3 or not cfg.dx0[0] < cfg.dx0[1] < cfg.dx0[2]:
             raise ConfigError(f"{key}.dx0", f"must be three increasing gaps in m (got {list(cfg.dx0)})")
-        if len(cfg.decel) != 3 or min(cfg.decel) <= 0:
-            raise ConfigError(f"{key}.decel", f"must be three decelerations > 0 (got {list(cfg.decel)})")
+        if len(cfg.decel) != 3 or min(cfg.decel) <= 0 or not cfg.decel[0] >= cfg.decel[1] >= cfg.decel[2]:
+            raise ConfigError(f"{key}.decel", f"must be three decreasing decelerations > 0 (got {list(cfg.decel)})")
     if isinstance(cfg, PISaturationParams):
         for name in ("history_s", "gamma"):
             if getattr(cfg, name) <= 0:
@@ -117,6 +148,12 @@ DQN_FAMILY = ("dqn", "double_dqn", "dueling_dqn")
 
 def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
     cfg = OmegaConf.to_object(node)
+    if cfg.name not in LEARNERS or not isinstance(cfg, LEARNERS[cfg.name][1]):
+        raise ConfigError(
+            f"{key}.name",
+            f"must name its own group option, one of {', '.join(LEARNERS)}"
+            f" (got {cfg.name!r}); pick another algorithm with algo=NAME",
+        )
     try:
         cfg.validate(key)
     except ValueError as error:

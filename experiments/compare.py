@@ -23,7 +23,8 @@ COLUMNS = ("saturated_velocity", "speed_std", "mean_speed", "av_mean_abs_accel",
 
 def check(cfg: DictConfig) -> None:
     env = build.env_config(cfg.env)
-    build.protocol_config(cfg.protocol)
+    build.protocol_config(cfg.protocol, env)
+    build.seeds(cfg.seed, "seed")
     if not cfg.controllers:
         raise ConfigError("controllers", "needs at least one controller, e.g. +controller@controllers.idm=idm")
     for name, node in cfg.controllers.items():

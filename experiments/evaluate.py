@@ -26,7 +26,8 @@ from sumo_nets.errors import ConfigError
 
 def check(cfg: DictConfig) -> None:
     env = build.env_config(cfg.env)
-    build.protocol_config(cfg.protocol)
+    build.protocol_config(cfg.protocol, env)
+    build.seeds(cfg.seed, "seed")
     if cfg.checkpoint:
         load_checkpoint(cfg.checkpoint, env)
     else:

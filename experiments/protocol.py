@@ -85,11 +85,14 @@ def ring_metrics(trajectory: Trajectory, window_s: float, idm: IDMParams, vehicl
     last = controlled_speeds[-window:]
     av_accels = data["accels"][controlled][-window:][:, trajectory.is_av]
     n = speeds.shape[1]
+    # SUMO reports a collision every step the cars overlap; count each one once, when it starts.
+    onsets = np.maximum(np.diff(data["collisions"], prepend=0), 0)
     return {
         "saturated_velocity": float(last.mean()),
         "speed_std": float(last.std()),
         "mean_speed": float(controlled_speeds.mean()),
-        "collisions": int(data["collisions"].sum()),
+        "collisions": int(onsets[controlled].sum()),
+        "warmup_collisions": int(onsets[~controlled].sum()),
         "av_mean_abs_accel": float(np.abs(av_accels).mean()),
         "equilibrium_speed": equilibrium_speed(trajectory.length / n - vehicle_length, idm),
         "controlled_s": round(float(controlled.sum() * trajectory.step_length), 6),
@@ -103,7 +106,8 @@ METRIC_DOC = {
     "saturated_velocity": "mean speed of all vehicles over the last window_s, m/s",
     "speed_std": "std of all vehicles' speeds over the last window_s, m/s",
     "mean_speed": "mean speed of all vehicles over the whole controlled phase, m/s",
-    "collisions": "vehicles reported in collision, summed over all steps (0 is the only good value)",
+    "collisions": "collisions that began while the policy drove (0 is the only good value)",
+    "warmup_collisions": "collisions that began during the IDM override",
     "av_mean_abs_accel": "the AVs' mean |acceleration| over the last window_s, m/s^2",
     "equilibrium_speed": "analytic uniform-flow IDM speed for this length and vehicle count, m/s",
 }

@@ -14,10 +14,12 @@ from __future__ import annotations
 import json
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
@@ -34,18 +36,30 @@ def check(cfg: DictConfig) -> None:
     env = build.env_config(cfg.env)
     if env.name == "ring_multi":
         raise ConfigError("env", "ring_multi needs a multi-agent algo; dqn and ppo train on env=ring or env=cartpole")
-    build.algo_config(cfg.algo, env)
-    build.collector_config(cfg.collector)
-    build.protocol_config(cfg.protocol)
+    algo = build.algo_config(cfg.algo, env)
+    workers = build.collector_config(cfg.collector).workers
+    if algo.frames_per_batch % workers:
+        raise ConfigError(
+            "algo.frames_per_batch",
+            f"must be a multiple of collector.workers={workers} (got {algo.frames_per_batch})",
+        )
+    build.protocol_config(cfg.protocol, env)
+    build.seeds(cfg.seed, "seed")
+    build.seeds(cfg.eval_seeds, "eval_seeds")
+    build.seeds(cfg.final_eval_seeds, "final_eval_seeds")
     if cfg.frames < 1:
         raise ConfigError("frames", f"must be >= 1 (got {cfg.frames})")
     for key in ("eval_every", "checkpoint_every"):
         if cfg[key] < 1:
             raise ConfigError(key, f"must be >= 1 frame (got {cfg[key]})")
-    if not cfg.final_eval_seeds:
-        raise ConfigError("final_eval_seeds", "needs at least one seed")
     if cfg.resume:
-        load_checkpoint(cfg.resume, env, key="resume", algo=cfg.algo.name)
+        payload = load_checkpoint(cfg.resume, env, key="resume", algo=cfg.algo.name)
+        for key in ("num_cells", "dueling"):
+            trained = payload["algo_config"].get(key)
+            if key in payload["algo_config"] and list(np.atleast_1d(trained)) != list(
+                np.atleast_1d(getattr(algo, key))
+            ):
+                raise ConfigError(f"algo.{key}", f"the checkpoint's network has {key}={trained}; resume needs the same")
 
 
 class Checkpoints:
@@ -54,10 +68,11 @@ class Checkpoints:
     def __init__(self, folder: Path, every: int, algo: Any, identity: dict, config: dict, start: int) -> None:
         self.folder, self.every, self.algo, self.identity, self.config = folder, every, algo, identity, config
         self.next_at = (start // every + 1) * every
+        self.run_state: Callable[[], dict] = dict
 
     def save(self, learner: Learner, name: str = "last.pt") -> Path:
         path = self.folder / name
-        ckpt.save(path, learner, self.algo.name, asdict(self.algo), self.identity, self.config)
+        ckpt.save(path, learner, self.algo.name, asdict(self.algo), self.identity, self.config, self.run_state())
         return path
 
     def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
@@ -86,6 +101,15 @@ class EvaluationCurve:
         self.points: list[dict[str, float]] = []
         self.next_at = (start // every + 1) * every
         self.best_return = -float("inf")
+        checkpoints.run_state = self.state
+
+    def state(self) -> dict:
+        return {"curve": self.points, "best_return": self.best_return}
+
+    def restore(self, state: dict) -> None:
+        """Continue a resumed run's curve, and keep best.pt for a real improvement only."""
+        self.points = list(state.get("curve", []))
+        self.best_return = state.get("best_return", -float("inf"))
 
     def evaluate(self, learner: Learner) -> dict[str, Any]:
         metrics, _ = tasks.score(self.env_cfg, learner.policy(), self.seeds, self.protocol)
@@ -135,8 +159,9 @@ def job(cfg: DictConfig) -> None:
     protocol = build.protocol_config(cfg.protocol)
     source = tasks.env_source(env_cfg)
     learner = make_learner(source, algo_cfg, build.collector_config(cfg.collector), cfg.seed)
-    if cfg.resume:
-        learner.load_state_dict(load_checkpoint(cfg.resume, env_cfg, key="resume")["learner"])
+    resumed = load_checkpoint(cfg.resume, env_cfg, key="resume") if cfg.resume else None
+    if resumed:
+        learner.load_state_dict(resumed["learner"])
         print(f"resuming from {cfg.resume} at {learner.frames_done} frames")
     log = TrainingLog(folder / "logs", f"{env_cfg.name}-{algo_cfg.name}")
     resolved = OmegaConf.to_container(cfg, resolve=True)
@@ -146,6 +171,8 @@ def job(cfg: DictConfig) -> None:
     curve = EvaluationCurve(
         env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints, learner.frames_done
     )
+    if resumed:
+        curve.restore(resumed.get("run", {}))
     progress = Progress(cfg.frames, learner.frames_done, cfg.progress)
     print(
         f"training {algo_cfg.name} on {env_cfg.name} for {cfg.frames} frames "
@@ -163,9 +190,9 @@ def job(cfg: DictConfig) -> None:
         sys.exit(130)
     progress.close()
     wall = time.perf_counter() - started
-    last = checkpoints.save(learner)
     if not curve.points or curve.points[-1]["frames"] != learner.frames_done:
         curve.evaluate(learner)
+    last = checkpoints.save(learner)
     metrics, trajectory = tasks.score(env_cfg, learner.policy(), list(cfg.final_eval_seeds), protocol)
     metrics = {
         "env": env_cfg.name,

@@ -39,7 +39,9 @@ def git_commit() -> str:
         return "unknown"
 
 
-def save(path: Path, learner: Any, algo: str, algo_config: dict, env_identity: dict, config: dict) -> None:
+def save(
+    path: Path, learner: Any, algo: str, algo_config: dict, env_identity: dict, config: dict, run: dict | None = None
+) -> None:
     """Write to a temporary file in the same folder, then rename: a crash never leaves half a file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -51,6 +53,7 @@ def save(path: Path, learner: Any, algo: str, algo_config: dict, env_identity: d
         "learner": learner.state_dict(),
         "frames_done": learner.frames_done,
         "config": config,
+        "run": run or {},  # the training run's own bookkeeping (evaluation curve, best return)
         "versions": package_versions(),
         "git_commit": git_commit(),
     }

@@ -21,8 +21,6 @@ from marl.networks import dueling_q_net, mlp
 
 
 class DQNLearner(Learner):
-    name = "dqn"
-
     def _build(self) -> None:
         cfg, spec = self.cfg, self.source.action_spec
         if not self.source.discrete:
@@ -55,7 +53,7 @@ class DQNLearner(Learner):
         flat = batch.reshape(-1)
         self.buffer.extend(flat)
         self.exploration.step(flat.numel())
-        if len(self.buffer) < max(cfg.batch_size, cfg.init_random_frames):
+        if self.frames_done < cfg.init_random_frames or len(self.buffer) < cfg.batch_size:
             return {"epsilon": self.exploration.eps.item()}
         losses = []
         for _ in range(max(1, flat.numel() // cfg.train_every)):

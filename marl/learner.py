@@ -54,11 +54,14 @@ def set_rng_state(state: dict[str, Any]) -> None:
 
 
 class Learner(ABC):
-    name: str
-
     def __init__(self, source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> None:
         cfg.validate()
         collector.validate()
+        if cfg.frames_per_batch % collector.workers:
+            raise ValueError(
+                f"algo.frames_per_batch: must be a multiple of collector.workers={collector.workers} "
+                f"(got {cfg.frames_per_batch})"
+            )
         self.source, self.cfg, self.collector_cfg, self.seed = source, cfg, collector, seed
         self.frames_done = 0
         self.updates_done = 0
@@ -115,8 +118,8 @@ class Learner(ABC):
         )
         try:
             for batch in collector:
+                self.frames_done += batch.numel()  # before learning: a Ctrl-C mid-update keeps the count
                 stats = self._learn(batch)
-                self.frames_done += batch.numel()
                 collector.update_policy_weights_(policy)
                 stats.update(episode_stats(batch))
                 stats["frames"] = float(self.frames_done)
@@ -140,6 +143,8 @@ class Learner(ABC):
         self.frames_done = int(state["frames_done"])
         self.updates_done = int(state["updates_done"])
         self._load_state(state)
+        for group in self.optimizer.param_groups:  # a resumed run may ask for another lr
+            group["lr"] = self.cfg.lr
         set_rng_state(state["rng"])
 
 

@@ -24,8 +24,6 @@ from marl.networks import mlp
 
 
 class PPOLearner(Learner):
-    name = "ppo"
-
     def _build(self) -> None:
         cfg, spec = self.cfg, self.source.action_spec
         n_obs = self.source.observation_shape[-1]

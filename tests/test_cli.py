@@ -21,6 +21,9 @@ def run_cli(module, *args, cwd=None):
         (["controller=pid_typo"], "controller=pid_typo"),
         (["env.lenght=230"], "env.lenght"),
         (["env.noise=loud"], "env.noise"),
+        (["controller=idm", "controller.name=pi_saturation"], "controller.name"),
+        (["protocol.control_s=0.01"], "protocol.control_s"),
+        (["controller.decel=[0.5,1.0,1.5]"], "controller.decel"),
         (["env.action=discrete"], "env.action"),
     ],
 )

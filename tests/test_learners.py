@@ -83,7 +83,7 @@ def test_checkpoint_reloads_to_identical_actions(algo, tmp_path):
     actions = [(first.act(o), second.act(o)) for o in observations]
     assert all(np.array_equal(a, b) for a, b in actions)
     assert len({str(a) for a, _ in actions}) > 1 or algo == "dueling_dqn"  # not a constant by construction
-    assert payload["versions"]["torch"].startswith("2.13.0") and payload["git_commit"]
+    assert payload["versions"]["torch"] != "not installed" and payload["git_commit"]
 
 
 def test_resume_continues_frames_and_rng_streams(tmp_path):

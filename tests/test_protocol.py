@@ -46,7 +46,7 @@ def test_follower_stopper_dissolves_the_wave_at_260m_and_drives_at_its_desired_s
 def test_uniform_flow_without_noise_holds_the_analytic_equilibrium():
     metrics = evaluate(IDMController(), length=230.4, noise=0.0)
     v_eq = equilibrium_speed(230.4 / 22 - 5.0, IDMParams())
-    assert metrics["equilibrium_speed"] == pytest.approx(v_eq)
+    assert v_eq == pytest.approx(3.47, abs=0.02)  # SPEC: 3.47 m/s measured in SUMO
     assert abs(metrics["mean_speed"] - v_eq) / v_eq < 0.02
     assert abs(metrics["saturated_velocity"] - v_eq) / v_eq < 0.02
 

@@ -156,5 +156,8 @@ def test_multi_agent_avs_are_evenly_spaced_and_share_the_team_reward():
         _, rewards, _, _, _ = env.step(actions)
         assert len(set(rewards.values())) == 1
         assert env.state().shape == env.state_space.shape
+        env.agents = []  # as after the last step
+        with pytest.raises(RuntimeError, match="call reset"):
+            env.step(actions)
     finally:
         env.close()

@@ -75,6 +75,8 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "resuming from" in result.stdout and "at 600 frames" in result.stdout
+    curve = [p["frames"] for p in json.loads((tmp_path / "curve.json").read_text())]
+    assert curve[:4] == [0, 200, 400, 600] and curve[-1] == 1000  # the curve continues
     assert json.loads((tmp_path / "metrics.json").read_text())["frames"] == 1000
 
 
@@ -86,6 +88,10 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
         (["resume=/no/such.pt"], "error: resume: no checkpoint file at /no/such.pt"),
         (["env=ring", "algo=dqn", "env.action=continuous"], "error: env.action: algo=dqn needs discrete actions"),
         (["algo.lr=-1"], "error: algo.lr: must be > 0"),
+        (["seed=-1"], "error: seed: needs seeds >= 0"),
+        (["eval_seeds=[]"], "error: eval_seeds: needs seeds >= 0"),
+        (["algo=dqn", "algo.name=ppo", "env=cartpole"], "error: algo.name: must name its own group option"),
+        (["collector.workers=7"], "error: algo.frames_per_batch: must be a multiple of collector.workers=7"),
         (["collector.workers=0"], "error: collector.workers: must be >= 1"),
     ],
 )

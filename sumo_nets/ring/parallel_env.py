@@ -46,6 +46,8 @@ class RingParallelEnv(ParallelEnv):
         return dict(zip(self.agents, obs)), dict(zip(self.agents, infos))
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        if not self.agents:
+            raise RuntimeError("step() after the episode ended: call reset() first")
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"actions: missing an action for {', '.join(missing)}")
