@@ -19,7 +19,6 @@ from controllers import Policy
 from experiments import build, plots, tasks
 from experiments.cli import output_dir, run
 from experiments.learned import load_checkpoint, policy_from_checkpoint
-from experiments.protocol import protocol_overrides, ring_metrics, run_episode
 from experiments.schema import ProtocolSchema
 from sumo_nets.errors import ConfigError
 
@@ -40,14 +39,8 @@ def evaluate_policy(
     env_cfg: Any, policy: Policy, label: str, protocol: ProtocolSchema, seed: int, folder: Path, make_plots: bool = True
 ) -> dict[str, Any]:
     """Run the ring protocol once and write metrics.json and the plots into ``folder``."""
-    env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
-    try:
-        trajectory = run_episode(env, policy, seed)
-        sumocfg = env.simulation.files(trajectory.length).sumocfg  # for sumo-gui; already built
-    finally:
-        env.close()
-    metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
-    metrics = {"env": env_cfg.name, "controller": label, "seed": seed, **metrics, "sumocfg": str(sumocfg)}
+    metrics, trajectory, sumocfg = tasks.ring_episode(env_cfg, policy, seed, protocol)
+    metrics = {"env": env_cfg.name, "controller": label, "seed": seed, **metrics, "sumocfg": sumocfg}
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if make_plots:

@@ -37,18 +37,25 @@ def env_source(env_cfg: Any) -> EnvSource:
     return EnvSource.probe(TorchRLEnvMaker(env_cfg), env_cfg.name, details)
 
 
+def ring_episode(env_cfg: Any, policy: Policy, seed: int, protocol: ProtocolSchema) -> tuple[dict, Any, str]:
+    """One episode of the ring protocol: its metrics, its trajectory, and the .sumocfg it ran."""
+    env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
+    try:
+        trajectory = run_episode(env, policy, seed)
+        sumocfg = str(env.simulation.files(trajectory.length).sumocfg)  # for sumo-gui; already built
+    finally:
+        env.close()
+    metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
+    metrics["return"] = episode_return(trajectory, env_cfg)
+    return metrics, trajectory, sumocfg
+
+
 def score(env_cfg: Any, policy: Policy, seeds: list[int], protocol: ProtocolSchema) -> tuple[dict[str, Any], Any]:
     """Metrics averaged over ``seeds``, and the last episode's trajectory (ring) for plots."""
     if build.is_ring(env_cfg):
         runs, trajectory = [], None
         for seed in seeds:
-            env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
-            try:
-                trajectory = run_episode(env, policy, seed)
-            finally:
-                env.close()
-            metrics = ring_metrics(trajectory, protocol.window_s, build.env_idm_params(env_cfg), env_cfg.human.length)
-            metrics["return"] = episode_return(trajectory, env_cfg)
+            metrics, trajectory, _ = ring_episode(env_cfg, policy, seed, protocol)
             runs.append(metrics)
         return mean_metrics(runs), trajectory
     returns = [play(build.make_env(env_cfg), policy, seed) for seed in seeds]
