@@ -1,11 +1,13 @@
 """Training throughput on the ring: frames/s of whole training (collection and updates) per worker count.
 
     python -m experiments.bench_train                      # dqn and ppo, 1 and 2 workers
+    python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # on env=ring_multi
     python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
     python -m experiments.bench_train algos=[dqn] 'overrides=[algo.train_every=1]'  # train-config overrides
 
 Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
 starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/ring_*).
+Multi-agent algos run on env=ring_multi (3 AVs); a frame is one env step of all agents.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from omegaconf import DictConfig
 
 from experiments import build, tasks
 from experiments.cli import output_dir, run
-from marl import CollectorConfig, make_learner
+from marl import LEARNERS, MULTI_AGENT, CollectorConfig, make_learner
 from sumo_nets.errors import ConfigError
 
 
@@ -26,14 +28,15 @@ def check(cfg: DictConfig) -> None:
     build.env_config(cfg.env)
     if cfg.frames < 1 or not cfg.workers or min(cfg.workers) < 1:
         raise ConfigError("workers", f"frames must be >= 1 and workers a list of counts >= 1 (got {list(cfg.workers)})")
-    unknown = [a for a in cfg.algos if a not in ("dqn", "double_dqn", "dueling_dqn", "ppo")]
+    unknown = [a for a in cfg.algos if a not in LEARNERS]
     if unknown:
-        raise ConfigError("algos", f"unknown {unknown}; choose from dqn, double_dqn, dueling_dqn, ppo")
+        raise ConfigError("algos", f"unknown {unknown}; choose from {', '.join(LEARNERS)}")
 
 
 def train_config(algo: str, overrides: list[str]) -> DictConfig:
-    """The algo and env config that `experiments.train env=ring algo=ALGO OVERRIDES` would use."""
-    return compose("train", overrides=[f"algo={algo}", "env=ring", *overrides])
+    """The algo and env config that `experiments.train env=ring[_multi] algo=ALGO OVERRIDES` would use."""
+    env = "ring_multi" if algo in MULTI_AGENT else "ring"
+    return compose("train", overrides=[f"algo={algo}", f"env={env}", *overrides])
 
 
 def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> float:

@@ -31,7 +31,7 @@ from experiments.schema import (
     ProtocolSchema,
     RingEnvSchema,
 )
-from marl import LEARNERS
+from marl import LEARNERS, MULTI_AGENT
 from sumo_nets.errors import ConfigError
 from sumo_nets.ring import RingConfig, RingEnv, RingParallelEnv, validate
 
@@ -144,6 +144,8 @@ def env_idm_params(env: RingEnvSchema) -> IDMParams:
 
 
 DQN_FAMILY = ("dqn", "double_dqn", "dueling_dqn")
+DISCRETE_ONLY = (*DQN_FAMILY, "vdn", "qmix")
+MULTI_AGENT_ENVS = ("ring_multi",)
 
 
 def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
@@ -159,7 +161,14 @@ def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
     except ValueError as error:
         bad_key, _, problem = str(error).partition(": ")
         raise ConfigError(bad_key, problem) from None
-    if cfg.name in DQN_FAMILY and is_ring(env) and env.action != "discrete":
+    multi_env = env.name in MULTI_AGENT_ENVS
+    if cfg.name in MULTI_AGENT and not multi_env:
+        raise ConfigError("env", f"algo={cfg.name} trains several agents: use env={', env='.join(MULTI_AGENT_ENVS)}")
+    if cfg.name not in MULTI_AGENT and multi_env:
+        raise ConfigError(
+            "algo", f"env={env.name} has several agents: use algo={', algo='.join(MULTI_AGENT)} (got {cfg.name})"
+        )
+    if cfg.name in DISCRETE_ONLY and is_ring(env) and env.action != "discrete":
         raise ConfigError("env.action", f"algo={cfg.name} needs discrete actions: set env.action=discrete")
     return cfg
 

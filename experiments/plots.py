@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -75,6 +76,24 @@ def curve(points: list[dict[str, float]], path: Path, title: str = "") -> None:
         ax.set(xlabel="frames", ylabel=key.replace("_", " "))
         ax.grid(alpha=0.3)
     fig.suptitle(title or "evaluation during training")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def table_bars(rows: list[dict[str, Any]], path: Path, title: str = "") -> None:
+    """Saturated velocity per row, mean +- std, with the seed's own number as a marker where it has one."""
+    labels = [r["label"] for r in rows]
+    x = np.arange(len(rows))
+    fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(rows)), 4.5), dpi=120)
+    ax.bar(x, [r["velocity_mean"] for r in rows], yerr=[r["velocity_std"] for r in rows], capsize=4, color="tab:blue")
+    seeded = [(k, r["seed_value"]) for k, r in enumerate(rows) if r["seed_value"] is not None]
+    if seeded:
+        ax.scatter(*zip(*seeded), marker="D", color="tab:red", zorder=3, label="seed's Table 4.10")
+        ax.legend(loc="lower right")
+    ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("saturated velocity (m/s)")
+    ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -13,7 +13,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from controllers import FollowerStopperParams, PISaturationParams
-from marl import CollectorConfig, DQNConfig, PPOConfig
+from marl import CollectorConfig, DQNConfig, MultiAgentPPOConfig, PPOConfig, ValueDecompositionConfig
 from sumo_nets.ring import RingConfig
 
 ENV_NAMES = ("ring", "ring_multi", "cartpole")
@@ -112,12 +112,36 @@ class BenchTrainSchema:
     seed: int = 0
 
 
+@dataclass
+class TableRowSchema:
+    label: str = MISSING
+    kind: str = "learner"  # equilibrium, controller or learner
+    name: str = ""  # the controller (controller rows) or the algo (learner rows)
+    env: str = "ring"
+    frames: int = 0  # learner rows: training frames per seed
+    overrides: list[str] = field(default_factory=list)  # learner rows: extra experiments.train overrides
+    seed_value: float | None = None  # the seed's own Table 4.10 number; None where it has none
+
+
+@dataclass
+class TableSchema:
+    profile: str = "full"
+    rows: dict[str, TableRowSchema] = field(default_factory=dict)
+    train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    checkpoint: str = "best"  # best: best evaluation return during training (seeds 1000+); or last
+    train_overrides: list[str] = field(default_factory=list)  # applied to every training run
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+
+
 def register() -> None:
     cs = ConfigStore.instance()
     cs.store(group="env", name="ring_schema", node=RingEnvSchema)
     cs.store(group="env", name="cartpole_schema", node=CartPoleSchema)
     cs.store(group="algo", name="dqn_schema", node=DQNConfig)
     cs.store(group="algo", name="ppo_schema", node=PPOConfig)
+    cs.store(group="algo", name="ma_ppo_schema", node=MultiAgentPPOConfig)
+    cs.store(group="algo", name="value_decomposition_schema", node=ValueDecompositionConfig)
     cs.store(name="train_schema", node=TrainSchema)
     cs.store(group="controller", name="idm_schema", node=IDMControllerSchema)
     cs.store(group="controller", name="follower_stopper_schema", node=FollowerStopperSchema)
@@ -126,3 +150,4 @@ def register() -> None:
     cs.store(name="compare_schema", node=CompareSchema)
     cs.store(name="bench_schema", node=BenchSchema)
     cs.store(name="bench_train_schema", node=BenchTrainSchema)
+    cs.store(name="table_schema", node=TableSchema)

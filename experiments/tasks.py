@@ -8,14 +8,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from pettingzoo import ParallelEnv
 from torchrl.envs import EnvBase, GymWrapper
 
 from controllers import Policy
 from experiments import build
 from experiments.protocol import protocol_overrides, ring_metrics, run_episode
 from experiments.schema import ProtocolSchema
-from marl import EnvSource
-from sumo_nets.errors import ConfigError
+from marl import EnvSource, pettingzoo_env
 
 
 class TorchRLEnvMaker:
@@ -25,15 +25,17 @@ class TorchRLEnvMaker:
         self.env_cfg = env_cfg
 
     def __call__(self) -> EnvBase:
-        return GymWrapper(build.make_env(self.env_cfg), categorical_action_encoding=True, device="cpu")
+        env = build.make_env(self.env_cfg)
+        if isinstance(env, ParallelEnv):
+            return pettingzoo_env(env)
+        return GymWrapper(env, categorical_action_encoding=True, device="cpu")
 
 
 def env_source(env_cfg: Any) -> EnvSource:
-    if env_cfg.name == "ring_multi":
-        raise ConfigError("env", "ring_multi needs a multi-agent algo (issue 4); use env=ring for dqn and ppo")
     details = {}
     if build.is_ring(env_cfg):
-        details = {k: getattr(env_cfg, k) for k in ("obs_speed_scale", "obs_gap_scale", "max_accel", "action")}
+        keys = ("obs_speed_scale", "obs_gap_scale", "max_accel", "action", "discrete_levels")
+        details = {k: getattr(env_cfg, k) for k in keys}
     return EnvSource.probe(TorchRLEnvMaker(env_cfg), env_cfg.name, details)
 
 

@@ -34,8 +34,6 @@ from sumo_nets.errors import ConfigError
 
 def check(cfg: DictConfig) -> None:
     env = build.env_config(cfg.env)
-    if env.name == "ring_multi":
-        raise ConfigError("env", "ring_multi needs a multi-agent algo; dqn and ppo train on env=ring or env=cartpole")
     algo = build.algo_config(cfg.algo, env)
     workers = build.collector_config(cfg.collector).workers
     if algo.frames_per_batch % workers:

@@ -4,18 +4,25 @@ from __future__ import annotations
 
 from typing import Any
 
-from marl.config import CollectorConfig, DQNConfig, PPOConfig
+from marl.config import CollectorConfig, DQNConfig, MultiAgentPPOConfig, PPOConfig, ValueDecompositionConfig
 from marl.dqn import DQNLearner
-from marl.envs import EnvSource
-from marl.learner import LearnedPolicy, Learner
+from marl.envs import EnvSource, pettingzoo_env
+from marl.learner import LearnedPolicy, Learner, MultiAgentLearnedPolicy
+from marl.mappo import MultiAgentPPOLearner
 from marl.ppo import PPOLearner
+from marl.value_decomposition import ValueDecompositionLearner
 
 LEARNERS: dict[str, tuple[type[Learner], type]] = {
     "dqn": (DQNLearner, DQNConfig),
     "double_dqn": (DQNLearner, DQNConfig),
     "dueling_dqn": (DQNLearner, DQNConfig),
     "ppo": (PPOLearner, PPOConfig),
+    "shared_ppo": (MultiAgentPPOLearner, MultiAgentPPOConfig),
+    "independent_ppo": (MultiAgentPPOLearner, MultiAgentPPOConfig),
+    "vdn": (ValueDecompositionLearner, ValueDecompositionConfig),
+    "qmix": (ValueDecompositionLearner, ValueDecompositionConfig),
 }
+MULTI_AGENT = ("shared_ppo", "independent_ppo", "vdn", "qmix")
 
 
 def make_learner(source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> Learner:
@@ -32,6 +39,11 @@ __all__ = [
     "LEARNERS",
     "LearnedPolicy",
     "Learner",
+    "MULTI_AGENT",
+    "MultiAgentLearnedPolicy",
+    "MultiAgentPPOConfig",
     "PPOConfig",
+    "ValueDecompositionConfig",
     "make_learner",
+    "pettingzoo_env",
 ]

@@ -6,10 +6,11 @@ simulation per process, and this keeps the learner's own process free for evalua
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from torchrl.collectors import Collector, MultiSyncCollector
-from torchrl.envs import Compose, EnvBase, RewardSum, StepCounter, TransformedEnv
+from torchrl.envs import Compose, EnvBase, RewardSum, StepCounter, Transform, TransformedEnv
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from marl.config import CollectorConfig
@@ -17,17 +18,19 @@ from marl.envs import EnvMaker
 
 
 class WithEpisodeStats:
-    """Picklable env factory adding the episode return and length to every step."""
+    """Picklable env factory adding the episode return and length to every step, and a learner's own transforms."""
 
-    def __init__(self, make: EnvMaker) -> None:
-        self.make = make
+    def __init__(self, make: EnvMaker, extra: Callable[[], list[Transform]] | None = None) -> None:
+        self.make, self.extra = make, extra
 
     def __call__(self) -> EnvBase:
-        return TransformedEnv(self.make(), Compose(RewardSum(), StepCounter()))
+        transforms = [RewardSum(), StepCounter(), *(self.extra() if self.extra else [])]
+        return TransformedEnv(self.make(), Compose(*transforms))
 
 
 def make_collector(
     make: EnvMaker,
+    extra_transforms: Callable[[], list[Transform]] | None,
     policy: Any,
     cfg: CollectorConfig,
     frames_per_batch: int,
@@ -35,7 +38,7 @@ def make_collector(
     seed: int,
     init_random_frames: int = 0,
 ):
-    makers = [WithEpisodeStats(make)] * cfg.workers
+    makers = [WithEpisodeStats(make, extra_transforms)] * cfg.workers
     if cfg.backend == "ray":
         from torchrl.collectors.distributed import RayCollector
 

@@ -90,6 +90,71 @@ class PPOConfig:
         _cells(key, self.num_cells)
 
 
+@dataclass
+class MultiAgentPPOConfig(PPOConfig):
+    """PPO for a group of agents: ``shared_ppo`` shares one policy, ``independent_ppo`` keeps one per agent.
+
+    Independent PPO has nothing shared: each agent's network, action scale, advantage
+    normalisation and gradient clipping are its own (Adam is per-parameter already).
+    """
+
+    name: str = "shared_ppo"
+    centralised_critic: bool = False  # the critic sees every agent's observation (MAPPO); False: its own only
+
+
+@dataclass
+class ValueDecompositionConfig:
+    """VDN and QMIX: recurrent agent Q-networks (GRU, last action as input) mixed into Q_tot.
+
+    Defaults follow PyMARL's QMIX (SPEC), in frames instead of episodes.
+    """
+
+    name: str = "qmix"
+    num_cells: list[int] = field(default_factory=lambda: [64])  # the MLP before the GRU
+    gru_hidden: int = 64
+    agent_id_input: bool = True  # append a one-hot agent index to each agent's input (shared network)
+    mixing_embed_dim: int = 32  # QMIX only
+    lr: float = 5e-4
+    gamma: float = 0.99
+    batch_size: int = 32  # sequences per gradient step
+    seq_len: int = 10  # frames per sequence (the seed's max sequence length)
+    buffer_size: int = 200_000  # frames
+    frames_per_batch: int = 600
+    train_every: int = 8  # one gradient step per this many frames
+    target_update: int = 200  # gradient steps between hard target updates
+    eps_init: float = 1.0
+    eps_end: float = 0.05
+    eps_frames: int = 50_000
+    init_random_frames: int = 2000  # frames collected (epsilon-greedy) before the first gradient step
+    grad_clip: float = 10.0
+    team_reward: str = "mean"  # how the agents' rewards make the team reward Q_tot learns: mean or sum
+    reward_scale: float = 1.0  # the team reward is multiplied by this
+
+    def validate(self, key: str = "algo") -> None:
+        _positive(
+            key,
+            self,
+            "gru_hidden",
+            "mixing_embed_dim",
+            "lr",
+            "batch_size",
+            "seq_len",
+            "buffer_size",
+            "frames_per_batch",
+            "train_every",
+            "target_update",
+            "reward_scale",
+        )
+        _unit(key, self, "gamma", "eps_init", "eps_end")
+        if self.eps_end > self.eps_init:
+            raise ValueError(f"{key}.eps_end: must be <= eps_init={self.eps_init} (got {self.eps_end})")
+        if self.team_reward not in ("mean", "sum"):
+            raise ValueError(f"{key}.team_reward: must be mean or sum (got {self.team_reward!r})")
+        if self.buffer_size < self.batch_size * self.seq_len:
+            raise ValueError(f"{key}.buffer_size: must hold at least batch_size * seq_len frames")
+        _cells(key, self.num_cells)
+
+
 def _positive(key: str, cfg: object, *names: str) -> None:
     for name in names:
         value = getattr(cfg, name)

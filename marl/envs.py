@@ -1,30 +1,82 @@
-"""What a learner knows of its task: a picklable factory of TorchRL envs and the specs it has."""
+"""What a learner knows of its task: a picklable factory of TorchRL envs and the specs it has.
+
+Single-agent envs have ``observation`` and ``action`` at the root. Multi-agent envs (any
+PettingZoo ParallelEnv whose agents share their spaces, wrapped by ``pettingzoo_env``) put
+every agent in one group, ``agents``, so each key has an agent dimension, and the env's
+``state()``, when it has one, at the root as ``state``.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
+from pettingzoo import ParallelEnv
 from torchrl.data import Categorical, TensorSpec
-from torchrl.envs import EnvBase
+from torchrl.envs import EnvBase, ExcludeTransform, PettingZooWrapper, TransformedEnv
 
 EnvMaker = Callable[[], EnvBase]
+GROUP = "agents"
+
+
+def pettingzoo_env(env: Any) -> EnvBase:
+    """A PettingZoo ParallelEnv as a TorchRL env with all agents in the one group ``agents``."""
+    agents = list(env.possible_agents)
+    first = agents[0]
+    for agent in agents[1:]:
+        if env.observation_space(agent) != env.observation_space(first) or env.action_space(agent) != env.action_space(
+            first
+        ):
+            raise ValueError(f"env: agents must share their spaces; {agent} differs from {first}")
+    has_state = type(env).state is not ParallelEnv.state  # the base class's state() raises NotImplementedError
+    wrapped = PettingZooWrapper(
+        env, group_map={GROUP: agents}, categorical_actions=True, return_state=has_state, use_mask=False, device="cpu"
+    )
+    # Per-agent info dicts would fill the replay buffers with data no learner reads.
+    info = wrapped.observation_spec[GROUP].get("info", None)
+    if info is None or not list(info.keys()):
+        return wrapped
+    return TransformedEnv(wrapped, ExcludeTransform(*[(GROUP, "info", key) for key in info.keys(True, True)]))
 
 
 @dataclass
 class EnvSource:
-    """``make`` builds one env (in a worker process); the specs are read once from a probe."""
+    """``make`` builds one env (in a worker process); the specs are read once from a probe.
+
+    For multi-agent envs ``observation_shape`` and ``action_spec`` are per agent, and
+    ``agents`` names them in the order of the agent dimension.
+    """
 
     make: EnvMaker
     observation_shape: tuple[int, ...]
     action_spec: TensorSpec
     name: str
     details: dict = field(default_factory=dict)  # what else the observations depend on (scales, ...)
+    agents: list[str] = field(default_factory=list)  # empty for a single-agent env
+    state_shape: tuple[int, ...] | None = None  # the global state of a multi-agent env, if it has one
 
     @classmethod
     def probe(cls, make: EnvMaker, name: str, details: dict | None = None) -> EnvSource:
         env = make()
         try:
+            if GROUP in env.observation_spec.keys():
+                group_spec = env.observation_spec[GROUP]
+                agents = list(env.group_map[GROUP]) if hasattr(env, "group_map") else []
+                obs_shape = tuple(group_spec["observation"].shape[1:])
+                action_spec = env.full_action_spec[GROUP, "action"].clone()
+                n = action_spec.shape[0]
+                agents = agents or [f"agent_{k}" for k in range(n)]
+                state = env.observation_spec.get("state", None)
+                return cls(
+                    make,
+                    obs_shape,
+                    action_spec[0],
+                    name,
+                    dict(details or {}),
+                    agents,
+                    tuple(state.shape) if state is not None else None,
+                )
             obs_shape = tuple(env.observation_spec["observation"].shape)
             action_spec = env.action_spec.clone()
         finally:
@@ -35,6 +87,18 @@ class EnvSource:
     def discrete(self) -> bool:
         return isinstance(self.action_spec, Categorical)
 
+    @property
+    def multi_agent(self) -> bool:
+        return bool(self.agents)
+
+    @property
+    def n_agents(self) -> int:
+        return len(self.agents) or 1
+
+    def group_action_spec(self) -> TensorSpec:
+        """The action spec of the whole group: the per-agent spec with an agent dimension in front."""
+        return self.action_spec.expand(self.n_agents, *self.action_spec.shape)
+
     def identity(self) -> dict:
         """What a checkpoint must match to be loaded against this env."""
         if self.discrete:
@@ -42,9 +106,12 @@ class EnvSource:
         else:
             low, high = self.action_spec.space.low, self.action_spec.space.high
             actions = f"continuous {tuple(self.action_spec.shape)} in [{low.min().item():g}, {high.max().item():g}]"
-        return {
+        identity = {
             "env": self.name,
             "observation_shape": list(self.observation_shape),
             "actions": actions,
             "details": self.details,
         }
+        if self.multi_agent:
+            identity["agents"] = list(self.agents)
+        return identity

@@ -21,7 +21,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from marl.collect import make_collector
 from marl.config import CollectorConfig
-from marl.envs import EnvSource
+from marl.envs import GROUP, EnvSource
 
 Callback = Callable[["Learner", dict[str, float]], None]
 
@@ -41,6 +41,44 @@ class LearnedPolicy:
 
     def reset(self) -> None:
         pass
+
+
+class MultiAgentLearnedPolicy:
+    """A trained multi-agent actor as a PettingZoo policy: a dict of observations in, a dict of actions out.
+
+    ``memory`` holds what a recurrent actor carries from step to step (its hidden state, the
+    last action), as the zeros it starts each episode with; the actor writes the next values
+    under ``("next", key)``, as it does inside a collector.
+    """
+
+    def __init__(
+        self, actor: TensorDictModule, agents: list[str], discrete: bool, memory: dict[Any, torch.Tensor] | None = None
+    ) -> None:
+        self.actor, self.agents, self.discrete = actor, list(agents), discrete
+        self.initial_memory = dict(memory or {})
+        self.reset()
+
+    def reset(self) -> None:
+        self.memory = {key: value.clone() for key, value in self.initial_memory.items()}
+        self.is_init = True
+
+    def act(self, obs: dict[str, Any], info: dict | None = None) -> dict[str, Any]:
+        missing = [agent for agent in self.agents if agent not in obs]
+        if missing:
+            raise ValueError(f"observation: no entry for {', '.join(missing)}; the policy was trained on {self.agents}")
+        stacked = torch.as_tensor(np.stack([np.asarray(obs[agent]) for agent in self.agents]), dtype=torch.float32)
+        td = TensorDict({(GROUP, "observation"): stacked, "is_init": torch.tensor([self.is_init])}, batch_size=[])
+        for key, value in self.memory.items():
+            td.set(key, value)
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            td = self.actor(td)
+        for key in self.memory:
+            self.memory[key] = td.get(("next", *key))
+        self.is_init = False
+        actions = td.get((GROUP, "action"))
+        if self.discrete:
+            return {agent: int(actions[k].item()) for k, agent in enumerate(self.agents)}
+        return {agent: actions[k].numpy() for k, agent in enumerate(self.agents)}
 
 
 def rng_state() -> dict[str, Any]:
@@ -100,6 +138,14 @@ class Learner(ABC):
     def _init_random_frames(self) -> int:
         return 0
 
+    def _env_transforms(self) -> Callable[[], list] | None:
+        """A picklable factory of extra TorchRL transforms the training envs need (recurrent state, ...)."""
+        return None
+
+    def _policy_memory(self) -> dict[Any, torch.Tensor]:
+        """What a recurrent multi-agent actor carries between steps, as its zeros at an episode start."""
+        return {}
+
     # -- the API ------------------------------------------------------------------------------
 
     def train(self, frames: int, callbacks: Sequence[Callback] = ()) -> None:
@@ -109,6 +155,7 @@ class Learner(ABC):
         policy = self._collection_policy()
         collector = make_collector(
             self.source.make,
+            self._env_transforms(),
             policy,
             self.collector_cfg,
             per_batch,
@@ -121,14 +168,18 @@ class Learner(ABC):
                 self.frames_done += batch.numel()  # before learning: a Ctrl-C mid-update keeps the count
                 stats = self._learn(batch)
                 collector.update_policy_weights_(policy)
-                stats.update(episode_stats(batch))
+                stats.update(episode_stats(batch, self.source.multi_agent))
                 stats["frames"] = float(self.frames_done)
                 for callback in callbacks:
                     callback(self, stats)
         finally:
             collector.shutdown()
 
-    def policy(self) -> LearnedPolicy:
+    def policy(self) -> LearnedPolicy | MultiAgentLearnedPolicy:
+        if self.source.multi_agent:
+            return MultiAgentLearnedPolicy(
+                self._greedy_actor(), self.source.agents, self.source.discrete, self._policy_memory()
+            )
         return LearnedPolicy(self._greedy_actor(), self.source.discrete)
 
     def state_dict(self) -> dict[str, Any]:
@@ -148,12 +199,15 @@ class Learner(ABC):
         set_rng_state(state["rng"])
 
 
-def episode_stats(batch: TensorDictBase) -> dict[str, float]:
-    """Mean return and length of the episodes that ended in this batch (if any)."""
+def episode_stats(batch: TensorDictBase, multi_agent: bool = False) -> dict[str, float]:
+    """Mean return (over agents, for several) and length of the episodes that ended in this batch (if any)."""
     done = batch["next", "done"].squeeze(-1)
     if not done.any():
         return {}
-    returns = batch["next", "episode_reward"].squeeze(-1)[done]
+    if multi_agent:
+        returns = batch["next", GROUP, "episode_reward"].mean(dim=(-2, -1))[done]
+    else:
+        returns = batch["next", "episode_reward"].squeeze(-1)[done]
     lengths = batch["next", "step_count"].squeeze(-1)[done].float()
     return {
         "episode_return": returns.mean().item(),

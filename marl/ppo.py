@@ -24,12 +24,15 @@ from marl.networks import mlp
 
 
 class PPOLearner(Learner):
-    def _build(self) -> None:
+    reward_key: Any = ("next", "reward")
+
+    def _networks(self) -> tuple[ProbabilisticActor, TensorDictModule]:
+        """The actor and the critic; the multi-agent learners override this."""
         cfg, spec = self.cfg, self.source.action_spec
         n_obs = self.source.observation_shape[-1]
         if self.source.discrete:
             logits = TensorDictModule(mlp(n_obs, spec.n, cfg.num_cells), ["observation"], ["logits"])
-            self.actor = ProbabilisticActor(
+            actor = ProbabilisticActor(
                 logits,
                 in_keys=["logits"],
                 spec=spec,
@@ -43,7 +46,7 @@ class PPOLearner(Learner):
                 AddStateIndependentNormalScale(n_act, init_value=cfg.init_log_std),
             )
             params = TensorDictModule(body, ["observation"], ["loc", "scale"])
-            self.actor = ProbabilisticActor(
+            actor = ProbabilisticActor(
                 params,
                 in_keys=["loc", "scale"],
                 spec=spec,
@@ -51,10 +54,24 @@ class PPOLearner(Learner):
                 distribution_kwargs={"low": spec.space.low, "high": spec.space.high},
                 return_log_prob=True,
             )
-        self.critic = ValueOperator(mlp(n_obs, 1, cfg.num_cells), in_keys=["observation"])
+        critic = ValueOperator(mlp(n_obs, 1, cfg.num_cells), in_keys=["observation"])
         probe = TensorDict({"observation": torch.zeros(self.source.observation_shape)}, [])
-        self.actor(probe)
-        self.critic(probe)
+        actor(probe)
+        critic(probe)
+        return actor, critic
+
+    def _loss_options(self) -> dict[str, Any]:
+        return {}
+
+    def _configure(self, advantage: GAE, loss: ClipPPOLoss) -> None:
+        """Point the advantage and the loss at the data's keys (the multi-agent ones differ)."""
+
+    def _clip_gradients(self) -> None:
+        torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
+
+    def _build(self) -> None:
+        cfg = self.cfg
+        self.actor, self.critic = self._networks()
         self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
         self.loss = ClipPPOLoss(
             self.actor,
@@ -65,7 +82,9 @@ class PPOLearner(Learner):
             critic_coeff=cfg.critic_coeff,
             normalize_advantage=True,
             loss_critic_type=cfg.critic_loss,
+            **self._loss_options(),
         )
+        self._configure(self.advantage, self.loss)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
         self.buffer = TensorDictReplayBuffer(
             storage=LazyTensorStorage(cfg.frames_per_batch),
@@ -88,12 +107,12 @@ class PPOLearner(Learner):
     def _learn(self, batch: TensorDictBase) -> dict[str, float]:
         cfg = self.cfg
         batch = batch.clone()
-        reward = batch["next", "reward"]
+        reward = batch[self.reward_key]
         if cfg.reward_center:
             self.reward_sum += reward.sum().item()
             self.reward_count += reward.numel()
             reward = reward - self.reward_sum / self.reward_count
-        batch["next", "reward"] = reward * cfg.reward_scale
+        batch[self.reward_key] = reward * cfg.reward_scale
         if cfg.anneal_lr and self._lr_horizon:
             for group in self.optimizer.param_groups:
                 group["lr"] = cfg.lr * max(0.0, 1.0 - self.frames_done / self._lr_horizon)
@@ -109,7 +128,7 @@ class PPOLearner(Learner):
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses.get("loss_entropy", 0.0)
                 self.optimizer.zero_grad()
                 loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.grad_clip)
+                self._clip_gradients()
                 self.optimizer.step()
                 self.updates_done += 1
                 count += 1

@@ -99,7 +99,7 @@ def test_discrete_actions_are_minus_and_plus_max_accel():
         env.reset(seed=0)
         _, _, _, _, info = env.step(0)
         assert info["accel"] <= 0.0
-        with pytest.raises(ValueError, match="action: must be 0"):
+        with pytest.raises(ValueError, match=r"action: must be an integer in \[0, 1\]"):
             env.step(2)
     finally:
         env.close()

@@ -83,7 +83,13 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
 @pytest.mark.parametrize(
     ("overrides", "start"),
     [
-        (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, ppo"),
+        (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, independent_ppo"),
+        (["algo=vdn", "env=ring"], "error: env: algo=vdn trains several agents: use env=ring_multi"),
+        (["algo=ppo", "env=ring_multi"], "error: algo: env=ring_multi has several agents: use algo=shared_ppo"),
+        (["algo=qmix", "env=ring_multi", "env.action=continuous"], "error: env.action: algo=qmix needs discrete"),
+        (["algo=qmix", "env=ring_multi", "env.discrete_levels=1"], "error: env.discrete_levels: must be >= 2"),
+        (["algo=vdn", "env=ring_multi", "algo.team_reward=max"], "error: algo.team_reward: must be mean or sum"),
+        (["algo=vdn", "env=ring_multi", "algo.seq_len=0"], "error: algo.seq_len: must be > 0"),
         (["frames=-1"], "error: frames: must be >= 1"),
         (["resume=/no/such.pt"], "error: resume: no checkpoint file at /no/such.pt"),
         (["env=ring", "algo=dqn", "env.action=continuous"], "error: env.action: algo=dqn needs discrete actions"),
@@ -145,3 +151,47 @@ def test_ray_backend_with_a_local_two_worker_cluster(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert json.loads((tmp_path / "metrics.json").read_text())["frames"] == 400
+
+
+@pytest.mark.parametrize("algo", ["shared_ppo", "qmix"])
+def test_multi_agent_training_and_evaluation_through_the_cli(algo, tmp_path):
+    small = {
+        "shared_ppo": ["algo.frames_per_batch=200", "algo.minibatch_size=100", "algo.epochs=1"],
+        "qmix": ["algo.frames_per_batch=200", "algo.init_random_frames=200", "algo.batch_size=4", "algo.seq_len=5"],
+    }[algo]
+    run_dir = tmp_path / "run"
+    result = run_cli(
+        "experiments.train",
+        f"algo={algo}",
+        "env=ring_multi",
+        *small,
+        "env.warmup_s=5",
+        "env.horizon_s=20",
+        "collector.workers=1",
+        "frames=400",
+        "eval_every=400",
+        "eval_seeds=[7]",
+        "final_eval_seeds=[0]",
+        "protocol.override_s=10",
+        "protocol.control_s=10",
+        "protocol.window_s=5",
+        "progress=false",
+        f"hydra.run.dir={run_dir}",
+    )
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert metrics["algo"] == algo and metrics["num_avs"] == 3 and metrics["frames"] == 400
+    result = run_cli(
+        "experiments.evaluate",
+        "env=ring_multi",
+        *(["env.action=discrete", "env.discrete_levels=3"] if algo == "qmix" else []),
+        f"checkpoint={run_dir}/checkpoints/last.pt",
+        "protocol.override_s=10",
+        "protocol.control_s=10",
+        "protocol.window_s=5",
+        "plots=false",
+        f"hydra.run.dir={tmp_path / 'eval'}",
+    )
+    assert result.returncode == 0, result.stderr
+    evaluated = json.loads((tmp_path / "eval" / "metrics.json").read_text())
+    assert evaluated["num_avs"] == 3 and evaluated["controller"].startswith(algo)

@@ -30,7 +30,8 @@ class RingConfig:
     warmup_s: float = 75.0  # AVs drive as IDM humans; part of reset()
     horizon_s: float = 300.0  # controlled time per episode
     length_range: list[float] | None = None  # [lo, hi]: draw the length per reset, rounded to 1 m
-    action: str = "continuous"  # continuous: [-max_accel, max_accel]; discrete: {-max_accel, +max_accel}
+    action: str = "continuous"  # continuous: [-max_accel, max_accel]; discrete: discrete_levels accelerations
+    discrete_levels: int = 2  # evenly spaced in [-max_accel, max_accel]; 2 is the seed's {-max_accel, +max_accel}
     max_accel: float = 1.0  # m/s^2, bound of the AV action
     accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
     step_length: float = 0.1  # s
@@ -76,6 +77,8 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("horizon_s", f"must be >= step_length={cfg.step_length} (got {cfg.horizon_s})")
     if cfg.action not in ACTION_KINDS:
         raise ConfigError("action", f"must be one of {', '.join(ACTION_KINDS)} (got {cfg.action!r})")
+    if cfg.discrete_levels < 2:
+        raise ConfigError("discrete_levels", f"must be >= 2 (got {cfg.discrete_levels})")
     if cfg.accel_penalty < 0:
         raise ConfigError("accel_penalty", f"must be >= 0 (got {cfg.accel_penalty})")
     need = _min_length(cfg)

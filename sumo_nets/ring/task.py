@@ -56,7 +56,8 @@ class RingTask:
             dtype=np.float32,
         )
         if cfg.action == "discrete":
-            self.action_space: spaces.Space = spaces.Discrete(2)
+            self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
+            self.accel_levels = np.linspace(-cfg.max_accel, cfg.max_accel, cfg.discrete_levels)
         else:
             self.action_space = spaces.Box(-cfg.max_accel, cfg.max_accel, shape=(1,), dtype=np.float32)
 
@@ -86,9 +87,13 @@ class RingTask:
         bound = self.cfg.max_accel
         if self.cfg.action == "discrete":
             index = np.asarray(action).reshape(-1)
-            if index.size != 1 or index[0] not in (0, 1):
-                raise ValueError(f"action: must be 0 (brake at -{bound}) or 1 (accelerate at +{bound}), got {action!r}")
-            return bound if index[0] == 1 else -bound
+            levels = self.cfg.discrete_levels
+            if index.size != 1 or index[0] not in range(levels):
+                raise ValueError(
+                    f"action: must be an integer in [0, {levels - 1}] (accelerations -{bound}..+{bound} m/s^2), "
+                    f"got {action!r}"
+                )
+            return float(self.accel_levels[int(index[0])])
         value = np.asarray(action, dtype=float).reshape(-1)
         if value.size != 1 or not np.isfinite(value[0]) or abs(value[0]) > bound * (1 + 1e-6):
             raise ValueError(f"action: acceleration must be one number in [-{bound}, {bound}] m/s^2, got {action!r}")

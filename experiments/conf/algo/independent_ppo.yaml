@@ -1,0 +1,16 @@
+# Fully independent learning: one PPO learner per agent, nothing shared. Needs a
+# multi-agent env (env=ring_multi). Every key: marl/config.py, MultiAgentPPOConfig.
+defaults:
+  - ma_ppo_schema
+  - _self_
+
+name: independent_ppo
+num_cells: [64, 64]
+lr: 3.0e-4
+gamma: 0.99
+gae_lambda: 0.95
+clip_epsilon: 0.2
+frames_per_batch: 2048
+epochs: 10
+minibatch_size: 64
+centralised_critic: false

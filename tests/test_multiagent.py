@@ -1,0 +1,237 @@
+"""The multi-agent learners (shared and independent PPO, VDN, QMIX) on the ring and on any shared-space ParallelEnv."""
+
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+from omegaconf import OmegaConf
+from pettingzoo import ParallelEnv
+from tensordict import TensorDict
+from torchrl.modules import QMixer, VDNMixer
+
+from experiments import build, tasks
+from experiments.schema import ProtocolSchema, RingEnvSchema
+from marl import (
+    CollectorConfig,
+    EnvSource,
+    MultiAgentPPOConfig,
+    ValueDecompositionConfig,
+    make_learner,
+    pettingzoo_env,
+)
+from marl import checkpoint as ckpt
+from marl.envs import GROUP
+from marl.recurrent import HIDDEN_KEY, MultiAgentGRUQNet
+from sumo_nets.errors import ConfigError
+
+PPO = {"frames_per_batch": 100, "minibatch_size": 50, "epochs": 2, "num_cells": [16]}
+VALUE = {"frames_per_batch": 100, "init_random_frames": 100, "batch_size": 4, "seq_len": 5, "buffer_size": 2000}
+ALGOS = {
+    "shared_ppo": MultiAgentPPOConfig(name="shared_ppo", **PPO),
+    "independent_ppo": MultiAgentPPOConfig(name="independent_ppo", **PPO),
+    "vdn": ValueDecompositionConfig(name="vdn", num_cells=[16], gru_hidden=8, **VALUE),
+    "qmix": ValueDecompositionConfig(name="qmix", num_cells=[16], gru_hidden=8, mixing_embed_dim=8, **VALUE),
+}
+SHORT = ProtocolSchema(override_s=5.0, control_s=5.0, window_s=2.0)
+
+
+def ring_multi(algo):
+    action = "discrete" if algo in ("vdn", "qmix") else "continuous"
+    return RingEnvSchema(name="ring_multi", num_avs=3, warmup_s=1.0, horizon_s=10.0, action=action)
+
+
+@pytest.fixture(scope="module", params=list(ALGOS))
+def trained(request):
+    algo = request.param
+    env_cfg = ring_multi(algo)
+    learner = make_learner(tasks.env_source(env_cfg), ALGOS[algo], CollectorConfig(), seed=0)
+    before = [p.detach().clone() for p in learner.loss.parameters()]
+    learner.train(300)
+    return algo, env_cfg, learner, before
+
+
+def test_every_multi_agent_algorithm_trains_saves_reloads_and_evaluates(trained, tmp_path):
+    algo, env_cfg, learner, before = trained
+    assert learner.frames_done == 300 and learner.updates_done > 0
+    assert any(not torch.equal(b, a) for b, a in zip(before, learner.loss.parameters())), "no parameter moved"
+    source = tasks.env_source(env_cfg)
+    ckpt.save(tmp_path / "last.pt", learner, algo, vars(ALGOS[algo]), source.identity(), {})
+    payload = ckpt.load(tmp_path / "last.pt")
+    again = make_learner(source, ALGOS[algo], CollectorConfig(), seed=123)
+    again.load_state_dict(payload["learner"])
+    first, second = learner.policy(), again.policy()
+    rng = np.random.default_rng(0)
+    for _ in range(4):  # several steps: a recurrent policy's memory must reload too
+        obs = {agent: rng.random(3, dtype=np.float32) for agent in source.agents}
+        a, b = first.act(obs), second.act(obs)
+        assert a.keys() == set(source.agents)
+        for agent in a:
+            np.testing.assert_array_equal(a[agent], b[agent])
+    metrics, trajectory = tasks.score(env_cfg, second, [0], SHORT)
+    assert metrics["num_avs"] == 3 and metrics["saturated_velocity"] >= 0.0
+    assert trajectory.is_av.sum() == 3
+
+
+def test_vdn_mixer_is_the_sum_of_the_agent_qs():
+    mixer = VDNMixer(n_agents=3, device="cpu")
+    q = torch.randn(7, 3, 1)
+    torch.testing.assert_close(mixer(q), q.sum(dim=-2))
+
+
+def test_qmix_mixer_is_monotonic_in_every_agent_q():
+    torch.manual_seed(0)
+    mixer = QMixer(state_shape=(44,), mixing_embed_dim=8, n_agents=3, device="cpu")
+    q = torch.randn(64, 3, 1, requires_grad=True)
+    state = torch.randn(64, 44) * 3
+    mixer(q, state).sum().backward()
+    assert (q.grad >= 0).all()
+    assert (q.grad > 0).any()
+
+
+def ppo_learner(name):
+    return make_learner(tasks.env_source(ring_multi(name)), ALGOS[name], CollectorConfig(), seed=0)
+
+
+def test_independent_ppo_keeps_separate_parameters_per_agent():
+    learner = ppo_learner("independent_ppo")
+    params = list(learner.loss.parameters())
+    assert all(p.shape[0] == 3 for p in params), "every parameter has an agent dimension"
+    weight = params[0]
+    assert not torch.equal(weight[0], weight[1]), "agents start from different networks"
+    # A loss on agent 0's action moves no other agent's gradient.
+    td = TensorDict({(GROUP, "observation"): torch.rand(5, 3, 3)}, [5])
+    learner.actor(td)
+    learner.optimizer.zero_grad()
+    td[GROUP, "loc"][:, 0].sum().backward()
+    grads = [p.grad for p in learner.actor.parameters() if p.grad is not None]
+    assert grads and all(g[1:].abs().sum() == 0 for g in grads)
+    assert any(g[0].abs().sum() > 0 for g in grads)
+
+
+def test_shared_ppo_shares_one_set_of_parameters():
+    learner = ppo_learner("shared_ppo")
+    td = TensorDict({(GROUP, "observation"): torch.rand(3).expand(5, 3, 3).clone()}, [5])
+    learner.actor(td)
+    loc = td[GROUP, "loc"]
+    torch.testing.assert_close(loc[:, 0], loc[:, 1])  # same observation, same network, same action
+    n_shared = sum(p.numel() for p in learner.actor.parameters())
+    n_independent = sum(p.numel() for p in ppo_learner("independent_ppo").actor.parameters())
+    assert n_independent == 3 * n_shared
+
+
+def test_recurrent_state_resets_at_episode_boundaries():
+    torch.manual_seed(0)
+    net = MultiAgentGRUQNet(n_obs=3, n_actions=2, n_agents=3, num_cells=[8], hidden=4, agent_id_input=True)
+    obs, last = torch.rand(3, 3), torch.zeros(3, 2)
+    fresh_q, fresh_h = net(obs, last, torch.zeros(3, 4), torch.tensor([True]))
+    carried = torch.randn(3, 4)
+    q_reset, h_reset = net(obs, last, carried, torch.tensor([True]))
+    q_kept, _ = net(obs, last, carried, torch.tensor([False]))
+    torch.testing.assert_close(q_reset, fresh_q)
+    torch.testing.assert_close(h_reset, fresh_h)
+    assert not torch.allclose(q_kept, fresh_q)
+    # Sequence mode (training): an is_init inside a sequence zeroes the state there, exactly as stepping does.
+    seq_obs = torch.rand(1, 6, 3, 3)
+    is_init = torch.tensor([True, False, False, True, False, False]).view(1, 6, 1)
+    with net.sequence_mode():
+        q_seq, _ = net(seq_obs, torch.zeros(1, 6, 3, 2), torch.randn(1, 6, 3, 4), is_init)
+    h = torch.randn(3, 4)
+    for t in range(6):
+        q_step, h = net(seq_obs[0, t], torch.zeros(3, 2), h, is_init[0, t])
+        torch.testing.assert_close(q_seq[0, t], q_step)
+
+
+def test_the_collector_starts_each_episode_with_a_zero_state():
+    env_cfg = ring_multi("vdn")
+    env_cfg.horizon_s = 2.0  # 20 frames per episode
+    learner = make_learner(tasks.env_source(env_cfg), ALGOS["vdn"], CollectorConfig(), seed=0)
+    batches = []
+    original = learner._learn
+    learner._learn = lambda batch: (batches.append(batch.clone()), original(batch))[1]
+    learner.train(100)
+    batch = batches[0].reshape(-1)
+    starts = batch["is_init"].squeeze(-1)
+    assert starts.sum() >= 4
+    assert (batch[HIDDEN_KEY][starts] == 0).all() and (batch[GROUP, "last_action"][starts] == 0).all()
+    assert (batch[HIDDEN_KEY][~starts].abs().sum(dim=(-2, -1)) > 0).all()
+
+
+class Meeting(ParallelEnv):
+    """A tiny cooperative game with no SUMO: each agent picks 0 or 1, the team is paid when all agree."""
+
+    metadata = {"name": "meeting_v0"}
+
+    def __init__(self, n=2, horizon=10):
+        self.possible_agents = [f"robot_{k}" for k in range(n)]
+        self.horizon = horizon
+
+    def observation_space(self, agent):
+        return spaces.Box(0.0, 1.0, shape=(2,), dtype=np.float32)
+
+    def action_space(self, agent):
+        return spaces.Discrete(2)
+
+    def reset(self, seed=None, options=None):
+        self.agents, self.t = list(self.possible_agents), 0
+        return {a: np.zeros(2, np.float32) for a in self.agents}, {a: {} for a in self.agents}
+
+    def step(self, actions):
+        self.t += 1
+        agree = float(len(set(int(v) for v in actions.values())) == 1)
+        obs = {a: np.array([agree, self.t / self.horizon], np.float32) for a in self.agents}
+        done = self.t >= self.horizon
+        agents = self.agents
+        if done:
+            self.agents = []
+        return (
+            obs,
+            {a: agree for a in agents},
+            {a: False for a in agents},
+            {a: done for a in agents},
+            {a: {} for a in agents},
+        )
+
+    def state(self):
+        return np.array([self.t / self.horizon], np.float32)
+
+
+def meeting():
+    return pettingzoo_env(Meeting())
+
+
+@pytest.mark.parametrize("algo", list(ALGOS))
+def test_every_multi_agent_algorithm_trains_on_any_shared_space_parallel_env(algo):
+    source = EnvSource.probe(meeting, "meeting")
+    assert source.agents == ["robot_0", "robot_1"] and source.state_shape == (1,)
+    learner = make_learner(source, ALGOS[algo], CollectorConfig(), seed=0)
+    learner.train(200)
+    actions = learner.policy().act({a: np.zeros(2, np.float32) for a in source.agents})
+    assert set(actions) == set(source.agents) and all(a in (0, 1) for a in actions.values())
+
+
+def test_agents_with_different_spaces_are_refused():
+    env = Meeting()
+    env.action_space = lambda agent: spaces.Discrete(3 if agent == "robot_1" else 2)
+    with pytest.raises(ValueError, match="agents must share their spaces"):
+        pettingzoo_env(env)
+
+
+def test_multi_agent_algorithms_need_a_multi_agent_env_and_the_right_actions():
+    with pytest.raises(ValueError, match="needs a multi-agent env"):
+        make_learner(tasks.env_source(RingEnvSchema(warmup_s=1.0)), ALGOS["shared_ppo"], CollectorConfig(), seed=0)
+    with pytest.raises(ValueError, match="needs discrete actions"):
+        make_learner(tasks.env_source(ring_multi("shared_ppo")), ALGOS["vdn"], CollectorConfig(), seed=0)
+
+
+def test_finer_discrete_accelerations_through_config():
+    env_cfg = RingEnvSchema(name="ring_multi", num_avs=3, action="discrete", discrete_levels=5, warmup_s=1.0)
+    env = build.make_env(env_cfg)
+    try:
+        assert env.action_space("av_0").n == 5
+        np.testing.assert_allclose(env.task.accel_levels, [-1.0, -0.5, 0.0, 0.5, 1.0])
+        with pytest.raises(ValueError, match=r"integer in \[0, 4\]"):
+            env.task.decode_action(5)
+    finally:
+        env.close()
+    with pytest.raises(ConfigError, match="discrete_levels"):
+        build.env_config(OmegaConf.structured(RingEnvSchema(discrete_levels=1)))
