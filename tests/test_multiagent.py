@@ -156,10 +156,10 @@ def test_the_collector_starts_each_episode_with_a_zero_state():
     assert (batch[HIDDEN_KEY][~starts].abs().sum(dim=(-2, -1)) > 0).all()
 
 
-class Meeting(ParallelEnv):
-    """A tiny cooperative game with no SUMO: each agent picks 0 or 1, the team is paid when all agree."""
+class Signals(ParallelEnv):
+    """A tiny cooperative game without SUMO: each agent sees a bit; the team is paid for each agent echoing its own."""
 
-    metadata = {"name": "meeting_v0"}
+    metadata = {"name": "signals_v0"}
 
     def __init__(self, n=2, horizon=10):
         self.possible_agents = [f"robot_{k}" for k in range(n)]
@@ -171,37 +171,37 @@ class Meeting(ParallelEnv):
     def action_space(self, agent):
         return spaces.Discrete(2)
 
+    def _observe(self):
+        self.bits = self.rng.integers(0, 2, len(self.possible_agents))
+        return {a: np.array([bit, self.t / self.horizon], np.float32) for a, bit in zip(self.agents, self.bits)}
+
     def reset(self, seed=None, options=None):
+        self.rng = np.random.default_rng(seed)
         self.agents, self.t = list(self.possible_agents), 0
-        return {a: np.zeros(2, np.float32) for a in self.agents}, {a: {} for a in self.agents}
+        return self._observe(), {a: {} for a in self.agents}
 
     def step(self, actions):
         self.t += 1
-        agree = float(len(set(int(v) for v in actions.values())) == 1)
-        obs = {a: np.array([agree, self.t / self.horizon], np.float32) for a in self.agents}
-        done = self.t >= self.horizon
+        paid = float(np.mean([int(actions[a]) == bit for a, bit in zip(self.agents, self.bits)]))
         agents = self.agents
+        obs = self._observe()
+        done = self.t >= self.horizon
         if done:
             self.agents = []
-        return (
-            obs,
-            {a: agree for a in agents},
-            {a: False for a in agents},
-            {a: done for a in agents},
-            {a: {} for a in agents},
-        )
+        nothing = {a: False for a in agents}
+        return obs, {a: paid for a in agents}, nothing, {a: done for a in agents}, {a: {} for a in agents}
 
     def state(self):
         return np.array([self.t / self.horizon], np.float32)
 
 
-def meeting():
-    return pettingzoo_env(Meeting())
+def signals():
+    return pettingzoo_env(Signals())
 
 
 @pytest.mark.parametrize("algo", list(ALGOS))
 def test_every_multi_agent_algorithm_trains_on_any_shared_space_parallel_env(algo):
-    source = EnvSource.probe(meeting, "meeting")
+    source = EnvSource.probe(signals, "signals")
     assert source.agents == ["robot_0", "robot_1"] and source.state_shape == (1,)
     learner = make_learner(source, ALGOS[algo], CollectorConfig(), seed=0)
     learner.train(200)
@@ -210,7 +210,7 @@ def test_every_multi_agent_algorithm_trains_on_any_shared_space_parallel_env(alg
 
 
 def test_agents_with_different_spaces_are_refused():
-    env = Meeting()
+    env = Signals()
     env.action_space = lambda agent: spaces.Discrete(3 if agent == "robot_1" else 2)
     with pytest.raises(ValueError, match="agents must share their spaces"):
         pettingzoo_env(env)
@@ -235,3 +235,35 @@ def test_finer_discrete_accelerations_through_config():
         env.close()
     with pytest.raises(ConfigError, match="discrete_levels"):
         build.env_config(OmegaConf.structured(RingEnvSchema(discrete_levels=1)))
+
+
+def signals_return(policy, episodes=5):
+    env, total = Signals(), 0.0
+    for episode in range(episodes):
+        policy.reset()
+        obs, info = env.reset(seed=episode)
+        while env.agents:
+            obs, rewards, _, _, info = env.step(policy.act(obs, info))
+            total += rewards["robot_0"]
+    return total / episodes
+
+
+@pytest.mark.parametrize("algo", list(ALGOS))
+def test_multi_agent_learners_learn_far_better_than_chance(algo):
+    """Chance echoes half the bits (5 of 10 per episode); a learner that has learnt the game gets 10."""
+    cfg = {
+        "shared_ppo": MultiAgentPPOConfig(name="shared_ppo", frames_per_batch=500, minibatch_size=100, lr=3e-3),
+        "independent_ppo": MultiAgentPPOConfig(
+            name="independent_ppo", frames_per_batch=500, minibatch_size=100, lr=3e-3
+        ),
+        "vdn": ValueDecompositionConfig(
+            name="vdn", frames_per_batch=200, init_random_frames=200, eps_frames=1500, train_every=2, target_update=50
+        ),
+        "qmix": ValueDecompositionConfig(
+            name="qmix", frames_per_batch=200, init_random_frames=200, eps_frames=1500, train_every=2, target_update=50
+        ),
+    }[algo]
+    learner = make_learner(EnvSource.probe(signals, "signals"), cfg, CollectorConfig(), seed=0)
+    untrained = signals_return(learner.policy())
+    learner.train(3000)
+    assert untrained <= 7.0 and signals_return(learner.policy()) >= 9.0
