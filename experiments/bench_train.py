@@ -1,9 +1,9 @@
 """Training throughput on the ring: frames/s of whole training (collection and updates) per worker count.
 
-    python -m experiments.bench_train                      # dqn and ppo, 1 and 2 workers
+    python -m experiments.bench_train                      # every algo, 1 and 2 workers
     python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # on env=ring_multi
     python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
-    python -m experiments.bench_train algos=[dqn] 'overrides=[algo.train_every=1]'  # train-config overrides
+    python -m experiments.bench_train algos=[dqn] "overrides=['algo.train_every=1']"  # train-config overrides
 
 Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
 starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/ring_*).

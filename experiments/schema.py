@@ -105,7 +105,7 @@ class BenchSchema:
 @dataclass
 class BenchTrainSchema:
     env: Any = MISSING
-    algos: list[str] = field(default_factory=lambda: ["dqn", "ppo"])
+    algos: list[str] = field(default_factory=lambda: ["dqn", "ppo", "shared_ppo", "independent_ppo", "vdn", "qmix"])
     workers: list[int] = field(default_factory=lambda: [1, 2])
     frames: int = 30_000  # timed frames per cell
     overrides: list[str] = field(default_factory=list)  # applied to each algo's train config

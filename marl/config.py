@@ -78,10 +78,23 @@ class PPOConfig:
     # gamma near 1 the value is otherwise a large offset the critic is slow to fit.
     reward_center: bool = False
     init_log_std: float = 0.0  # continuous actions: initial log std of the Gaussian (pre-tanh)
+    # Multiply the policy's output layer by this at initialisation; 0.01 starts every agent near
+    # the action 0 (Andrychowicz et al. 2021), instead of a random bias it may never unlearn.
+    init_policy_scale: float = 1.0
     anneal_lr: bool = False
 
     def validate(self, key: str = "algo") -> None:
-        _positive(key, self, "lr", "frames_per_batch", "epochs", "minibatch_size", "clip_epsilon", "reward_scale")
+        _positive(
+            key,
+            self,
+            "lr",
+            "frames_per_batch",
+            "epochs",
+            "minibatch_size",
+            "clip_epsilon",
+            "reward_scale",
+            "init_policy_scale",
+        )
         _unit(key, self, "gamma", "gae_lambda")
         if self.critic_loss not in ("smooth_l1", "l2"):
             raise ValueError(f"{key}.critic_loss: must be smooth_l1 or l2 (got {self.critic_loss!r})")

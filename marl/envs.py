@@ -8,6 +8,7 @@ every agent in one group, ``agents``, so each key has an agent dimension, and th
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -30,9 +31,17 @@ def pettingzoo_env(env: Any) -> EnvBase:
         ):
             raise ValueError(f"env: agents must share their spaces; {agent} differs from {first}")
     has_state = type(env).state is not ParallelEnv.state  # the base class's state() raises NotImplementedError
-    wrapped = PettingZooWrapper(
-        env, group_map={GROUP: agents}, categorical_actions=True, return_state=has_state, use_mask=False, device="cpu"
-    )
+    with warnings.catch_warnings():
+        # TorchRL warns on any PettingZoo but 1.24.3; the pinned 1.27 is what the tests run.
+        warnings.filterwarnings("ignore", message="PettingZoo in TorchRL is tested", category=UserWarning)
+        wrapped = PettingZooWrapper(
+            env,
+            group_map={GROUP: agents},
+            categorical_actions=True,
+            return_state=has_state,
+            use_mask=False,
+            device="cpu",
+        )
     # Per-agent info dicts would fill the replay buffers with data no learner reads.
     info = wrapped.observation_spec[GROUP].get("info", None)
     if info is None or not list(info.keys()):

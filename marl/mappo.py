@@ -20,6 +20,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from marl.envs import GROUP
+from marl.networks import scale_output_layer
 from marl.ppo import PPOLearner
 
 
@@ -61,7 +62,9 @@ class MultiAgentPPOLearner(PPOLearner):
             )
 
         if source.discrete:
-            module = TensorDictModule(net(source.action_spec.n), [obs_key], [(GROUP, "logits")])
+            head = net(source.action_spec.n)
+            scale_output_layer(head, cfg.init_policy_scale)
+            module = TensorDictModule(head, [obs_key], [(GROUP, "logits")])
             actor = ProbabilisticActor(
                 module,
                 in_keys=[(GROUP, "logits")],
@@ -73,7 +76,9 @@ class MultiAgentPPOLearner(PPOLearner):
             )
         else:
             n_act = source.action_spec.shape[-1]
-            body = nn.Sequential(net(n_act), AgentScale(n, n_act, cfg.init_log_std, self.shared))
+            head = net(n_act)
+            scale_output_layer(head, cfg.init_policy_scale)
+            body = nn.Sequential(head, AgentScale(n, n_act, cfg.init_log_std, self.shared))
             module = TensorDictModule(body, [obs_key], [(GROUP, "loc"), (GROUP, "scale")])
             actor = ProbabilisticActor(
                 module,

@@ -2,9 +2,25 @@
 
 from __future__ import annotations
 
+import torch
 from torch import nn
-from torchrl.modules import MLP
+from torchrl.modules import MLP, MultiAgentMLP
 from torchrl.modules.models import DuelingMlpDQNet
+
+
+def scale_output_layer(net: nn.Module, scale: float) -> None:
+    """Multiply the weights and bias of the last Linear layer of an MLP or a MultiAgentMLP by ``scale``."""
+    if scale == 1.0:
+        return
+    with torch.no_grad():
+        if isinstance(net, MultiAgentMLP):
+            last = max(net.params.keys(), key=int)
+            for value in net.params[last].values():
+                value.mul_(scale)
+            return
+        linear = [m for m in net.modules() if isinstance(m, nn.Linear)][-1]
+        linear.weight.mul_(scale)
+        linear.bias.mul_(scale)
 
 
 def mlp(in_features: int, out_features: int, num_cells: list[int]) -> MLP:

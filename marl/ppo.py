@@ -20,7 +20,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from marl.learner import Learner
-from marl.networks import mlp
+from marl.networks import mlp, scale_output_layer
 
 
 class PPOLearner(Learner):
@@ -31,7 +31,9 @@ class PPOLearner(Learner):
         cfg, spec = self.cfg, self.source.action_spec
         n_obs = self.source.observation_shape[-1]
         if self.source.discrete:
-            logits = TensorDictModule(mlp(n_obs, spec.n, cfg.num_cells), ["observation"], ["logits"])
+            head = mlp(n_obs, spec.n, cfg.num_cells)
+            scale_output_layer(head, cfg.init_policy_scale)
+            logits = TensorDictModule(head, ["observation"], ["logits"])
             actor = ProbabilisticActor(
                 logits,
                 in_keys=["logits"],
@@ -41,8 +43,10 @@ class PPOLearner(Learner):
             )
         else:
             n_act = spec.shape[-1]
+            head = mlp(n_obs, n_act, cfg.num_cells)
+            scale_output_layer(head, cfg.init_policy_scale)
             body = nn.Sequential(
-                mlp(n_obs, n_act, cfg.num_cells),
+                head,
                 AddStateIndependentNormalScale(n_act, init_value=cfg.init_log_std),
             )
             params = TensorDictModule(body, ["observation"], ["loc", "scale"])

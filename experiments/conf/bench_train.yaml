@@ -4,7 +4,7 @@ defaults:
   - env: ring
   - _self_
 
-algos: [dqn, ppo]
+algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]
 workers: [1, 2]
 frames: 30000
 seed: 0

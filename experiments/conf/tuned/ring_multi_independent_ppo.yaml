@@ -16,6 +16,9 @@ algo:
   reward_center: true
   critic_loss: l2
   init_log_std: -1.0
+  # Without it, 2 of 3 seeds started from a braking policy: the ring came to a standstill
+  # (saturated velocity 0.002 m/s) and PPO never found its way out in 180k frames.
+  init_policy_scale: 0.01
 collector:
   workers: 2
 frames: 480000
