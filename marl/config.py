@@ -140,8 +140,14 @@ class ValueDecompositionConfig:
     eps_frames: int = 50_000
     init_random_frames: int = 2000  # frames collected (epsilon-greedy) before the first gradient step
     grad_clip: float = 10.0
+    # TD target: td0 (one step), or td_lambda over each sampled sequence (pymarl2's QMIX uses 0.6)
+    value_estimator: str = "td0"
+    lmbda: float = 0.6
     team_reward: str = "mean"  # how the agents' rewards make the team reward Q_tot learns: mean or sum
     reward_scale: float = 1.0  # the team reward is multiplied by this
+    # Learn on the team reward minus its running mean (reward centering, Naik et al. 2024): with
+    # gamma near 1 the Q-values are otherwise a large offset r / (1 - gamma).
+    reward_center: bool = False
 
     def validate(self, key: str = "algo") -> None:
         _positive(
@@ -161,6 +167,9 @@ class ValueDecompositionConfig:
         _unit(key, self, "gamma", "eps_init", "eps_end")
         if self.eps_end > self.eps_init:
             raise ValueError(f"{key}.eps_end: must be <= eps_init={self.eps_init} (got {self.eps_end})")
+        if self.value_estimator not in ("td0", "td_lambda"):
+            raise ValueError(f"{key}.value_estimator: must be td0 or td_lambda (got {self.value_estimator!r})")
+        _unit(key, self, "lmbda")
         if self.team_reward not in ("mean", "sum"):
             raise ValueError(f"{key}.team_reward: must be mean or sum (got {self.team_reward!r})")
         if self.buffer_size < self.batch_size * self.seq_len:

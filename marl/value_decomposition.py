@@ -68,9 +68,13 @@ class ValueDecompositionLearner(Learner):
             global_value="chosen_action_value",
             action=(GROUP, "action"),
         )
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        if cfg.value_estimator == "td_lambda":  # over the time dimension of each [batch, seq_len] sample
+            self.loss.make_value_estimator(ValueEstimators.TDLambda, gamma=cfg.gamma, lmbda=cfg.lmbda)
+        else:
+            self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         self.target = HardUpdate(self.loss, value_network_update_interval=cfg.target_update)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
+        self.reward_sum, self.reward_count = 0.0, 0
         self.buffer = TensorDictReplayBuffer(
             storage=LazyTensorStorage(cfg.buffer_size),
             sampler=SliceSampler(slice_len=cfg.seq_len, traj_key=TRAJ_KEY, strict_length=True),
@@ -104,6 +108,8 @@ class ValueDecompositionLearner(Learner):
         # Worker-major, so each worker's steps stay in time order for the slice sampler.
         flat = batch.reshape(-1)
         self.buffer.extend(flat)
+        self.reward_sum += flat["next", "reward"].sum().item()
+        self.reward_count += flat.numel()
         self.exploration.step(flat.numel())
         stats = {"epsilon": self.exploration.eps.item()}
         if self.frames_done < cfg.init_random_frames or len(self.buffer) < 4 * cfg.batch_size * cfg.seq_len:
@@ -111,6 +117,8 @@ class ValueDecompositionLearner(Learner):
         losses = []
         for _ in range(max(1, flat.numel() // cfg.train_every)):
             sample = self.buffer.sample().reshape(cfg.batch_size, cfg.seq_len)
+            if cfg.reward_center:
+                sample.set(("next", "reward"), sample["next", "reward"] - self.reward_sum / self.reward_count)
             with self.net.sequence_mode():
                 loss = self.loss(sample)["loss"]
             self.optimizer.zero_grad()
@@ -128,6 +136,8 @@ class ValueDecompositionLearner(Learner):
             "optimizer": self.optimizer.state_dict(),
             "exploration": self.exploration.state_dict(),
             "target_update_counter": self.target.counter,
+            "reward_sum": self.reward_sum,
+            "reward_count": self.reward_count,
         }
 
     def _load_state(self, state: dict[str, Any]) -> None:
@@ -135,3 +145,4 @@ class ValueDecompositionLearner(Learner):
         self.optimizer.load_state_dict(state["optimizer"])
         self.exploration.load_state_dict(state["exploration"])
         self.target.counter = state["target_update_counter"]
+        self.reward_sum, self.reward_count = state["reward_sum"], state["reward_count"]

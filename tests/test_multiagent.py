@@ -209,6 +209,17 @@ def test_every_multi_agent_algorithm_trains_on_any_shared_space_parallel_env(alg
     assert set(actions) == set(source.agents) and all(a in (0, 1) for a in actions.values())
 
 
+def test_value_decomposition_options_train():
+    """TD(lambda) targets over the sampled sequences, reward centering and summed team rewards."""
+    cfg = ValueDecompositionConfig(
+        name="qmix", value_estimator="td_lambda", lmbda=0.8, reward_center=True, team_reward="sum", **VALUE
+    )
+    learner = make_learner(EnvSource.probe(signals, "signals"), cfg, CollectorConfig(), seed=0)
+    learner.train(300)
+    assert learner.updates_done > 0 and learner.reward_count == 300
+    assert learner.reward_sum / learner.reward_count > 0.8  # the sum over 2 agents: about 1 by chance (mean: 0.5)
+
+
 def test_agents_with_different_spaces_are_refused():
     env = Signals()
     env.action_space = lambda agent: spaces.Discrete(3 if agent == "robot_1" else 2)

@@ -161,3 +161,20 @@ def test_multi_agent_avs_are_evenly_spaced_and_share_the_team_reward():
             env.step(actions)
     finally:
         env.close()
+
+
+def test_action_repeat_holds_each_decision_for_several_sumo_steps():
+    env = RingEnv(action_repeat=5, **SHORT)
+    try:
+        _, info = env.reset(seed=0)
+        start = info["time"]
+        _, _, _, _, info = env.step([1.0])
+        assert info["time"] == pytest.approx(start + 0.5)
+        steps = 1
+        truncated = False
+        while not truncated:
+            _, _, _, truncated, _ = env.step([0.0])
+            steps += 1
+        assert steps == 40  # 20 s of control at one decision per 0.5 s
+    finally:
+        env.close()

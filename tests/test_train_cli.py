@@ -90,6 +90,8 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
         (["algo=qmix", "env=ring_multi", "env.discrete_levels=1"], "error: env.discrete_levels: must be >= 2"),
         (["algo=vdn", "env=ring_multi", "algo.team_reward=max"], "error: algo.team_reward: must be mean or sum"),
         (["algo=vdn", "env=ring_multi", "algo.seq_len=0"], "error: algo.seq_len: must be > 0"),
+        (["algo=vdn", "env=ring_multi", "algo.value_estimator=gae"], "error: algo.value_estimator: must be td0 or"),
+        (["algo=vdn", "env=ring_multi", "env.action_repeat=0"], "error: env.action_repeat: must be >= 1"),
         (["frames=-1"], "error: frames: must be >= 1"),
         (["resume=/no/such.pt"], "error: resume: no checkpoint file at /no/such.pt"),
         (["env=ring", "algo=dqn", "env.action=continuous"], "error: env.action: algo=dqn needs discrete actions"),

@@ -33,6 +33,7 @@ class RingConfig:
     action: str = "continuous"  # continuous: [-max_accel, max_accel]; discrete: discrete_levels accelerations
     discrete_levels: int = 2  # evenly spaced in [-max_accel, max_accel]; 2 is the seed's {-max_accel, +max_accel}
     max_accel: float = 1.0  # m/s^2, bound of the AV action
+    action_repeat: int = 1  # SUMO steps per decision: the AVs decide every action_repeat * step_length s
     accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
     step_length: float = 0.1  # s
     failsafe: bool = True  # cap AV speed so it can always stop behind its leader
@@ -77,6 +78,8 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("horizon_s", f"must be >= step_length={cfg.step_length} (got {cfg.horizon_s})")
     if cfg.action not in ACTION_KINDS:
         raise ConfigError("action", f"must be one of {', '.join(ACTION_KINDS)} (got {cfg.action!r})")
+    if cfg.action_repeat < 1:
+        raise ConfigError("action_repeat", f"must be >= 1 SUMO step (got {cfg.action_repeat})")
     if cfg.discrete_levels < 2:
         raise ConfigError("discrete_levels", f"must be >= 2 (got {cfg.discrete_levels})")
     if cfg.accel_penalty < 0:

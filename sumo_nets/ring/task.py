@@ -69,14 +69,21 @@ class RingTask:
         return self._observe(state), self._infos(state, np.zeros(len(self.av_slots)))
 
     def step(self, actions: list[Any]) -> tuple[np.ndarray, float, bool, bool, list[dict[str, Any]]]:
-        state = self.sim.step(np.array([self.decode_action(a) for a in actions]))
-        applied = self.sim.last_av_accel
-        self.steps += 1
-        terminated = state.collisions > 0
-        truncated = self.steps >= self.horizon_steps
+        """One decision: the commanded accelerations for ``action_repeat`` SUMO steps; the reward is their mean."""
+        commanded = np.array([self.decode_action(a) for a in actions])
+        rewards = []
+        for _ in range(self.cfg.action_repeat):
+            state = self.sim.step(commanded)
+            applied = self.sim.last_av_accel
+            self.steps += 1
+            rewards.append(reward(state, applied, self.cfg))
+            terminated = state.collisions > 0
+            truncated = self.steps >= self.horizon_steps
+            if terminated or truncated:
+                break
         return (
             self._observe(state),
-            reward(state, applied, self.cfg),
+            float(np.mean(rewards)),
             terminated,
             truncated,
             self._infos(state, applied),
