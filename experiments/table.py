@@ -39,7 +39,7 @@ KINDS = ("equilibrium", "controller", "learner")
 CHECKPOINTS = ("best", "last")
 
 
-def train_overrides(name: str, row: Any, cfg: DictConfig) -> list[str]:
+def train_overrides(row: Any, cfg: DictConfig) -> list[str]:
     """The row's `experiments.train` overrides, without seed and output folder."""
     return [f"algo={row.name}", f"env={row.env}", f"frames={row.frames}", *cfg.train_overrides, *row.overrides]
 
@@ -60,7 +60,7 @@ def check(cfg: DictConfig) -> None:
                 raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
             if row.frames < 1:
                 raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
-            train_cfg = compose("train", overrides=train_overrides(name, row, cfg))
+            train_cfg = compose("train", overrides=train_overrides(row, cfg))
             env = build.env_config(train_cfg.env)
             build.algo_config(train_cfg.algo, env)
             build.collector_config(train_cfg.collector)
@@ -121,7 +121,7 @@ class Table:
             sys.executable,
             "-m",
             "experiments.train",
-            *train_overrides(name, row, self.cfg),
+            *train_overrides(row, self.cfg),
             f"seed={seed}",
             f"final_eval_seeds=[{','.join(str(s) for s in self.eval_seeds)}]",  # metrics.json: the last policy
             "progress=false",
@@ -140,7 +140,7 @@ class Table:
         runs = []
         for k, seed in enumerate(self.cfg.train_seeds):
             checkpoint = self.train(name, row, seed)
-            env_cfg = build.env_config(compose("train", overrides=train_overrides(name, row, self.cfg)).env)
+            env_cfg = build.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
             policy, _ = policy_from_checkpoint(str(checkpoint), env_cfg)
             per_eval = self.evaluate(env_cfg, policy, name, plot=k == 0)
             metrics = tasks.mean_metrics(per_eval)

@@ -20,7 +20,37 @@ from marl.learner import Learner
 from marl.networks import dueling_q_net, mlp
 
 
-class DQNLearner(Learner):
+class QLearner(Learner):
+    """What DQN and the value-decomposition learners share: a gradient step with a target network, and their state.
+
+    Subclasses build ``loss``, ``optimizer``, ``target`` (HardUpdate) and ``exploration``.
+    """
+
+    def _q_step(self, loss: torch.Tensor) -> float:
+        self.optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
+        self.optimizer.step()
+        self.target.step()
+        self.updates_done += 1
+        return loss.item()
+
+    def _state(self) -> dict[str, Any]:
+        return {
+            "loss": self.loss.state_dict(),  # the Q-network(s), the mixer if any, and their target copies
+            "optimizer": self.optimizer.state_dict(),
+            "exploration": self.exploration.state_dict(),
+            "target_update_counter": self.target.counter,
+        }
+
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.exploration.load_state_dict(state["exploration"])
+        self.target.counter = state["target_update_counter"]
+
+
+class DQNLearner(QLearner):
     def _build(self) -> None:
         cfg, spec = self.cfg, self.source.action_spec
         if not self.source.discrete:
@@ -55,28 +85,8 @@ class DQNLearner(Learner):
         self.exploration.step(flat.numel())
         if self.frames_done < cfg.init_random_frames or len(self.buffer) < cfg.batch_size:
             return {"epsilon": self.exploration.eps.item()}
-        losses = []
-        for _ in range(max(1, flat.numel() // cfg.train_every)):
-            loss = self.loss(self.buffer.sample())["loss"]
-            self.optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.grad_clip)
-            self.optimizer.step()
-            self.target.step()
-            self.updates_done += 1
-            losses.append(loss.item())
+        losses = [
+            self._q_step(self.loss(self.buffer.sample())["loss"])
+            for _ in range(max(1, flat.numel() // cfg.train_every))
+        ]
         return {"loss": sum(losses) / len(losses), "epsilon": self.exploration.eps.item()}
-
-    def _state(self) -> dict[str, Any]:
-        return {
-            "loss": self.loss.state_dict(),  # the Q-network and its target copy
-            "optimizer": self.optimizer.state_dict(),
-            "exploration": self.exploration.state_dict(),
-            "target_update_counter": self.target.counter,
-        }
-
-    def _load_state(self, state: dict[str, Any]) -> None:
-        self.loss.load_state_dict(state["loss"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.exploration.load_state_dict(state["exploration"])
-        self.target.counter = state["target_update_counter"]

@@ -18,14 +18,14 @@ from torchrl.data.replay_buffers.samplers import SliceSampler
 from torchrl.modules import EGreedyModule, QMixer, QValueModule, VDNMixer
 from torchrl.objectives import HardUpdate, QMixerLoss, ValueEstimators
 
+from marl.dqn import QLearner
 from marl.envs import GROUP
-from marl.learner import Learner
 from marl.recurrent import IN_KEYS, LAST_ACTION_KEY, OUT_KEYS, MultiAgentGRUQNet, OneHotAction, RecurrentTransforms
 
 TRAJ_KEY = ("collector", "traj_ids")
 
 
-class ValueDecompositionLearner(Learner):
+class ValueDecompositionLearner(QLearner):
     def _build(self) -> None:
         cfg, source = self.cfg, self.source
         if not source.multi_agent:
@@ -120,29 +120,12 @@ class ValueDecompositionLearner(Learner):
             if cfg.reward_center:
                 sample.set(("next", "reward"), sample["next", "reward"] - self.reward_sum / self.reward_count)
             with self.net.sequence_mode():
-                loss = self.loss(sample)["loss"]
-            self.optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.grad_clip)
-            self.optimizer.step()
-            self.target.step()
-            self.updates_done += 1
-            losses.append(loss.item())
+                losses.append(self._q_step(self.loss(sample)["loss"]))
         return {**stats, "loss": sum(losses) / len(losses)}
 
     def _state(self) -> dict[str, Any]:
-        return {
-            "loss": self.loss.state_dict(),  # agent network, mixer and their target copies
-            "optimizer": self.optimizer.state_dict(),
-            "exploration": self.exploration.state_dict(),
-            "target_update_counter": self.target.counter,
-            "reward_sum": self.reward_sum,
-            "reward_count": self.reward_count,
-        }
+        return {**super()._state(), "reward_sum": self.reward_sum, "reward_count": self.reward_count}
 
     def _load_state(self, state: dict[str, Any]) -> None:
-        self.loss.load_state_dict(state["loss"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.exploration.load_state_dict(state["exploration"])
-        self.target.counter = state["target_update_counter"]
+        super()._load_state(state)
         self.reward_sum, self.reward_count = state["reward_sum"], state["reward_count"]

@@ -71,19 +71,20 @@ class RingTask:
     def step(self, actions: list[Any]) -> tuple[np.ndarray, float, bool, bool, list[dict[str, Any]]]:
         """One decision: the commanded accelerations for ``action_repeat`` SUMO steps; the reward is their mean."""
         commanded = np.array([self.decode_action(a) for a in actions])
-        rewards = []
+        total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
             state = self.sim.step(commanded)
             applied = self.sim.last_av_accel
             self.steps += 1
-            rewards.append(reward(state, applied, self.cfg))
+            total += reward(state, applied, self.cfg)
+            count += 1
             terminated = state.collisions > 0
             truncated = self.steps >= self.horizon_steps
             if terminated or truncated:
                 break
         return (
             self._observe(state),
-            float(np.mean(rewards)),
+            total / count,
             terminated,
             truncated,
             self._infos(state, applied),
