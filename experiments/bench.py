@@ -6,6 +6,7 @@
     python -m experiments.bench env=line_follower  # env steps/s at the camera resolution (bench_robots.py)
     python -m experiments.bench env=rendezvous     # fuzzy Q-iteration: wall time per iteration
     python -m experiments.bench env=consensus      # the two-robot consensus env's steps/s
+    python -m experiments.bench env=ring record=true  # what an MCAP recording costs (bench_recording.py)
 
 For the ring:
 Both loops run in this process on the same scenario files: 22 vehicles, and for every human
@@ -24,7 +25,7 @@ import libsumo
 import numpy as np
 from omegaconf import DictConfig
 
-from experiments import bench_highway, bench_robots, build
+from experiments import bench_highway, bench_recording, bench_robots, build
 from experiments.cli import output_dir, run
 from sumo_nets.errors import ConfigError
 from sumo_nets.highway import HighwayConfig
@@ -39,6 +40,11 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError("env", f"the benchmark runs env={', env='.join(BENCHED)} (got {env.name})")
     if cfg.steps < 1 or cfg.warmup_steps < 0:
         raise ConfigError("steps", f"steps must be >= 1 and warmup_steps >= 0 (got {cfg.steps}, {cfg.warmup_steps})")
+    if cfg.record and env.name != "ring":
+        raise ConfigError("record", f"the recording benchmark runs env=ring (got {env.name})")
+    if cfg.repeats < 1:
+        raise ConfigError("repeats", f"must be >= 1 (got {cfg.repeats})")
+    build.protocol_config(cfg.protocol, env)
 
 
 def bench_env(ring: RingConfig, steps: int, warmup_steps: int, seed: int) -> float:
@@ -150,7 +156,20 @@ def robots_job(cfg: DictConfig) -> None:
     (output_dir() / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
 
 
+def recording_job(cfg: DictConfig) -> None:
+    env_cfg = build.env_config(cfg.env)
+    protocol = build.protocol_config(cfg.protocol, env_cfg)
+    total = protocol.override_s + protocol.control_s
+    print(f"timing a {total:g} s ring evaluation (follower_stopper) with and without recording, {cfg.repeats}x each")
+    result = bench_recording.bench_recording(env_cfg, protocol, cfg.seed, output_dir(), cfg.repeats)
+    bench_recording.report(result)
+    (output_dir() / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
+
+
 def job(cfg: DictConfig) -> None:
+    if cfg.record:
+        recording_job(cfg)
+        return
     if cfg.env.name == "highway":
         highway_job(cfg)
         return

@@ -29,20 +29,23 @@ from experiments.schema import (
     ENV_NAMES,
     CartPoleSchema,
     ConsensusEnvSchema,
+    ConsensusProtocolSchema,
     FollowerStopperSchema,
     HighwayEnvSchema,
     HighwayRulesSchema,
     IDMControllerSchema,
     LineFollowerEnvSchema,
+    ObstacleAvoidanceEnvSchema,
     PIDSchema,
     PISaturationSchema,
     ProtocolSchema,
     RendezvousEnvSchema,
+    RendezvousGridEnvSchema,
     RingEnvSchema,
     RuleBasedSchema,
     WarehouseEnvSchema,
 )
-from marl import LEARNERS, MULTI_AGENT
+from marl import LEARNERS, MODEL_BASED, MULTI_AGENT
 from robots import consensus, line_follower, rendezvous, warehouse
 from robots import errors as robot_errors
 from sumo_nets import highway
@@ -56,10 +59,12 @@ CONTROLLER_SCHEMAS = {
     "highway_rules": HighwayRulesSchema,
     "pid": PIDSchema,
     "rule_based": RuleBasedSchema,
+    "consensus_protocol": ConsensusProtocolSchema,
 }
 RING_CONTROLLERS = ("idm", "follower_stopper", "pi_saturation")
 HIGHWAY_CONTROLLERS = ("highway_rules",)
 LINE_CONTROLLERS = ("pid", "rule_based")
+CONSENSUS_CONTROLLERS = ("consensus_protocol",)
 
 
 def seeds(values: Any, key: str) -> list[int]:
@@ -75,6 +80,8 @@ ROBOT_SCHEMAS = {
     "line_follower": LineFollowerEnvSchema,
     "consensus": ConsensusEnvSchema,
     "rendezvous": RendezvousEnvSchema,
+    "rendezvous_grid": RendezvousGridEnvSchema,
+    "obstacle_avoidance": ObstacleAvoidanceEnvSchema,
 }
 
 
@@ -144,6 +151,13 @@ def robot_config(cfg: WarehouseEnvSchema | LineFollowerEnvSchema) -> Any:
     if isinstance(cfg, RendezvousEnvSchema):
         lists = ("start", "position_cores", "velocity_cores")
         return rendezvous.RendezvousConfig(**{k: tuple(v) if k in lists else v for k, v in fields.items()})
+    if isinstance(cfg, RendezvousGridEnvSchema):
+        return rendezvous.RendezvousGridConfig(
+            court=tuple(cfg.court), cells=tuple(cfg.cells), step_s=cfg.step_s, max_steps=cfg.max_steps
+        )
+    if isinstance(cfg, ObstacleAvoidanceEnvSchema):
+        arena = consensus.ArenaConfig(size=cfg.size, num_obstacles=cfg.num_obstacles, robots=1)
+        return consensus.AvoidanceConfig(arena=arena, threshold=cfg.threshold, max_actions=cfg.max_actions)
     return line_follower.LineFollowerConfig(**fields)  # validates itself
 
 
@@ -179,6 +193,10 @@ def make_env(cfg: EnvSchema, **overrides: Any) -> Any:
         return consensus.ConsensusEnv(robot_config(cfg))
     if isinstance(cfg, RendezvousEnvSchema):
         return rendezvous.RendezvousEnv(robot_config(cfg))
+    if isinstance(cfg, RendezvousGridEnvSchema):
+        return rendezvous.RendezvousGridEnv(robot_config(cfg))
+    if isinstance(cfg, ObstacleAvoidanceEnvSchema):
+        return consensus.ObstacleAvoidanceEnv(robot_config(cfg))
     fields = {k: v for k, v in vars(cfg).items() if k != "name"} | overrides
     ring = RingConfig(**fields)
     return RingEnv(ring) if cfg.name == "ring" else RingParallelEnv(ring)
@@ -197,7 +215,7 @@ def protocol_config(node: DictConfig, env: Any = None, key: str = "protocol") ->
 
 def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controller") -> Any:
     cfg = OmegaConf.to_object(node)
-    if not (is_ring(env) or is_highway(env) or is_line_follower(env)):
+    if not (is_ring(env) or is_highway(env) or is_line_follower(env) or isinstance(env, ConsensusEnvSchema)):
         raise ConfigError("controller", f"env={env.name} has no controllers: give checkpoint=PATH")
     if cfg.name not in CONTROLLER_NAMES or not isinstance(cfg, CONTROLLER_SCHEMAS[cfg.name]):
         raise ConfigError(
@@ -205,14 +223,25 @@ def controller_config(node: DictConfig, env: RingEnvSchema, key: str = "controll
             f"must name its own group option, one of {', '.join(CONTROLLER_NAMES)}"
             f" (got {cfg.name!r}); pick another controller with controller=NAME",
         )
-    allowed = (
-        HIGHWAY_CONTROLLERS if is_highway(env) else LINE_CONTROLLERS if is_line_follower(env) else RING_CONTROLLERS
-    )
+    if is_highway(env):
+        allowed = HIGHWAY_CONTROLLERS
+    elif is_line_follower(env):
+        allowed = LINE_CONTROLLERS
+    elif isinstance(env, ConsensusEnvSchema):
+        allowed = CONSENSUS_CONTROLLERS
+    else:
+        allowed = RING_CONTROLLERS
     if cfg.name not in allowed:
         raise ConfigError(
             "controller", f"env={env.name} is driven by controller={', controller='.join(allowed)} (got {cfg.name})"
         )
-    if is_highway(env) or is_line_follower(env):
+    if isinstance(cfg, ConsensusProtocolSchema) and not cfg.q_table:
+        raise ConfigError(
+            f"{key}.q_table",
+            "needs an algo=q_table checkpoint of env=obstacle_avoidance "
+            "(python -m experiments.train env=obstacle_avoidance algo=q_table)",
+        )
+    if is_highway(env) or is_line_follower(env) or isinstance(env, ConsensusEnvSchema):
         return cfg
     if env.action != "continuous":
         raise ConfigError(
@@ -267,7 +296,8 @@ def env_idm_params(env: RingEnvSchema) -> IDMParams:
 DQN_FAMILY = ("dqn", "double_dqn", "dueling_dqn")
 DISCRETE_ONLY = (*DQN_FAMILY, "vdn", "qmix")
 MULTI_AGENT_ENVS = ("ring_multi", "highway_multi", "consensus")
-TABULAR_ENVS = ("warehouse", "line_follower")
+TABULAR_ENVS = ("warehouse", "line_follower", "rendezvous_grid", "obstacle_avoidance")
+MODEL_ENVS = ("rendezvous",)  # envs that give their model to the model-based learners
 
 
 def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
@@ -290,11 +320,13 @@ def algo_config(node: DictConfig, env: Any, key: str = "algo") -> Any:
         raise ConfigError(
             "algo", f"env={env.name} has several agents: use algo={', algo='.join(MULTI_AGENT)} (got {cfg.name})"
         )
-    if env.name == "rendezvous":
+    if cfg.name in MODEL_BASED and env.name not in MODEL_ENVS:
+        raise ConfigError("algo", f"algo={cfg.name} solves a known model: env={', env='.join(MODEL_ENVS)}")
+    if env.name in MODEL_ENVS and cfg.name not in MODEL_BASED:
         raise ConfigError(
-            "env",
-            "env=rendezvous is solved by fuzzy Q-iteration, WoLF-PHC and grid Q (marl/fuzzy), which are not yet "
-            "behind experiments.train: see experiments.table env=rendezvous",
+            "algo",
+            f"env={env.name} is solved on its model: algo={', algo='.join(MODEL_BASED)} "
+            f"(for algo=q_table use the seed's grid world, env=rendezvous_grid)",
         )
     if cfg.name == "q_table" and env.name not in TABULAR_ENVS:
         raise ConfigError("algo", f"algo=q_table needs a discrete state space: env={', env='.join(TABULAR_ENVS)}")

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from controllers import Policy
+from experiments.consensus_eval import summarise as summarise_consensus
 from robots.line_follower import LineFollowerEnv, run_episode
 from robots.warehouse import WarehouseEnv, free_cells, shortest_path_length
 
@@ -87,12 +88,4 @@ def consensus_episode(env: Any, policy: Policy, seed: int) -> dict[str, Any]:
 
 
 def consensus_metrics(env: Any, policy: Policy, seeds: list[int]) -> dict[str, Any]:
-    runs = [consensus_episode(env, policy, seed) for seed in seeds]
-    times = [r["time_to_destination"] for r in runs if r["time_to_destination"] is not None]
-    return {
-        "return": float(np.mean([r["return"] for r in runs])),
-        "success_rate": float(np.mean([r["success"] for r in runs])),
-        "collisions": int(sum(r["collisions"] for r in runs)),
-        "time_to_destination": float(np.mean(times)) if times else float("nan"),
-        "episodes": len(runs),
-    }
+    return summarise_consensus([consensus_episode(env, policy, seed) for seed in seeds])

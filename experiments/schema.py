@@ -14,7 +14,16 @@ from omegaconf import MISSING
 
 from controllers import FollowerStopperParams, PISaturationParams
 from controllers.highway_rules import HighwayRulesParams
-from marl import CollectorConfig, DQNConfig, MultiAgentPPOConfig, PPOConfig, QTableConfig, ValueDecompositionConfig
+from marl import (
+    CollectorConfig,
+    DQNConfig,
+    FuzzyQConfig,
+    MultiAgentPPOConfig,
+    PPOConfig,
+    QTableConfig,
+    ValueDecompositionConfig,
+    WoLFPHCConfig,
+)
 from robots.warehouse import WarehouseConfig
 from sumo_nets.highway import HighwayConfig
 from sumo_nets.ring import RingConfig
@@ -28,9 +37,19 @@ ENV_NAMES = (
     "line_follower",
     "consensus",
     "rendezvous",
+    "rendezvous_grid",
+    "obstacle_avoidance",
     "cartpole",
 )
-CONTROLLER_NAMES = ("idm", "follower_stopper", "pi_saturation", "highway_rules", "pid", "rule_based")
+CONTROLLER_NAMES = (
+    "idm",
+    "follower_stopper",
+    "pi_saturation",
+    "highway_rules",
+    "pid",
+    "rule_based",
+    "consensus_protocol",
+)
 
 
 @dataclass
@@ -98,6 +117,31 @@ class RendezvousEnvSchema:
     start: list[float] = field(default_factory=lambda: [-4.0, -6.0, -2.0, 2.0, 5.0, 3.0, 2.0, -1.0])
     position_cores: list[float] = field(default_factory=lambda: [-6.0, -3.0, -0.3, -0.1, 0.0, 0.1, 0.3, 3.0, 6.0])
     velocity_cores: list[float] = field(default_factory=lambda: [-3.0, -1.0, 0.0, 1.0, 3.0])
+    # force: each robot's (fx, fy) in N, so a fuzzy policy can interpolate forces (the seed's);
+    # index: one of the 25 discrete forces per robot
+    action: str = "force"
+
+
+@dataclass
+class RendezvousGridEnvSchema:
+    """robots.rendezvous.RendezvousGridEnv: seed 000's grid world, one robot, one cell per move (algo=q_table)."""
+
+    name: str = "rendezvous_grid"
+    court: list[float] = field(default_factory=lambda: [1.05, 1.2])  # m, half extents
+    cells: list[int] = field(default_factory=lambda: [7, 8])  # the seed's 7 x 8 (30 cm); or 42 x 48 (5 cm)
+    step_s: float = 0.4  # s per move
+    max_steps: int = 100
+
+
+@dataclass
+class ObstacleAvoidanceEnvSchema:
+    """robots.consensus.ObstacleAvoidanceEnv: seed 003's avoidance sub-task, one e-puck, 6 turns."""
+
+    name: str = "obstacle_avoidance"
+    size: float = 10.0  # m, the square arena's side
+    num_obstacles: int = 3
+    threshold: int = 75  # proximity reading (higher = closer) at which an obstacle must be avoided
+    max_actions: int = 8  # turns per episode before it is truncated
 
 
 @dataclass
@@ -105,6 +149,15 @@ class CartPoleSchema:
     """Gymnasium's CartPole-v1: a sanity task showing the learners know no traffic."""
 
     name: str = "cartpole"
+
+
+@dataclass
+class ConsensusProtocolSchema:
+    """Seed 003's consensus protocol (robots.consensus.ConsensusProtocol) with a transferred avoidance Q-table."""
+
+    name: str = "consensus_protocol"
+    q_table: str | None = None  # an algo=q_table checkpoint trained on env=obstacle_avoidance (required)
+    commit_side: bool = True  # a detour keeps the side of its first turn; False: every turn the table's greedy one
 
 
 @dataclass
@@ -173,6 +226,7 @@ class EvaluateSchema:
     episodes: int = 10  # envs without the ring protocol (highway, cartpole): episodes, seeds seed..seed+episodes-1
     seed: int = 0
     plots: bool = True
+    record: bool = False  # also write DIR/episode.mcap (experiments.recording; open it in Foxglove)
 
 
 @dataclass
@@ -206,6 +260,9 @@ class BenchSchema:
     steps: int = 5000  # timed steps for each of the two loops
     warmup_steps: int = 500  # untimed steps first, so both loops start in moving traffic
     seed: int = 0
+    record: bool = False  # env=ring: an evaluation with recording against one without (bench_recording.py)
+    repeats: int = 2  # record=true: runs of each kind, the fastest compared
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)  # record=true: the evaluation timed
 
 
 @dataclass
@@ -311,12 +368,16 @@ def register() -> None:
     cs.store(group="env", name="line_follower_schema", node=LineFollowerEnvSchema)
     cs.store(group="env", name="consensus_schema", node=ConsensusEnvSchema)
     cs.store(group="env", name="rendezvous_schema", node=RendezvousEnvSchema)
+    cs.store(group="env", name="rendezvous_grid_schema", node=RendezvousGridEnvSchema)
+    cs.store(group="env", name="obstacle_avoidance_schema", node=ObstacleAvoidanceEnvSchema)
     cs.store(group="env", name="cartpole_schema", node=CartPoleSchema)
     cs.store(group="algo", name="dqn_schema", node=DQNConfig)
     cs.store(group="algo", name="ppo_schema", node=PPOConfig)
     cs.store(group="algo", name="ma_ppo_schema", node=MultiAgentPPOConfig)
     cs.store(group="algo", name="value_decomposition_schema", node=ValueDecompositionConfig)
     cs.store(group="algo", name="q_table_schema", node=QTableConfig)
+    cs.store(group="algo", name="fuzzy_q_schema", node=FuzzyQConfig)
+    cs.store(group="algo", name="wolf_phc_schema", node=WoLFPHCConfig)
     cs.store(name="train_schema", node=TrainSchema)
     cs.store(group="controller", name="idm_schema", node=IDMControllerSchema)
     cs.store(group="controller", name="follower_stopper_schema", node=FollowerStopperSchema)
@@ -324,6 +385,7 @@ def register() -> None:
     cs.store(group="controller", name="highway_rules_schema", node=HighwayRulesSchema)
     cs.store(group="controller", name="pid_schema", node=PIDSchema)
     cs.store(group="controller", name="rule_based_schema", node=RuleBasedSchema)
+    cs.store(group="controller", name="consensus_protocol_schema", node=ConsensusProtocolSchema)
     cs.store(name="evaluate_schema", node=EvaluateSchema)
     cs.store(name="compare_schema", node=CompareSchema)
     cs.store(name="bench_schema", node=BenchSchema)

@@ -646,7 +646,7 @@ def job(cfg: DictConfig, env_cfg: RendezvousEnvSchema, folder: Path) -> None:
     clock = Clock()
     config = build.robot_config(env_cfg)
     starts = draw_starts(config, int(cfg.random_starts), int(cfg.seed))
-    env = RendezvousEnv(replace(config, random_start=False))
+    env = RendezvousEnv(replace(config, random_start=False, action="index"))  # forces go through step_forces
     setting = Setting(config, RendezvousModel(config), env, starts, int(cfg.seed), clock)
     clock.log(f"rendezvous table: s0 {list(config.start)}, {cfg.random_starts} random starts; writing {folder}")
     c = cores(config)

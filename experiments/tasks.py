@@ -1,7 +1,8 @@
 """Tasks as learners see them (TorchRL envs from a picklable factory), and how each is scored.
 
 A ring policy is scored on seed 004's protocol; a highway policy over episodes (return,
-collisions, vehicles passed); CartPole by its mean return.
+collisions, vehicles passed); the robot tasks by their own metrics (experiments.robot_eval,
+rendezvous_eval, consensus_eval); CartPole by its mean return.
 """
 
 from __future__ import annotations
@@ -16,11 +17,21 @@ from torchrl.envs import EnvBase, GymWrapper
 
 from controllers import Policy
 from experiments import build
+from experiments.consensus_eval import avoidance_metrics, protocol_metrics
 from experiments.highway_eval import mean_highway_metrics, run_highway_episode
 from experiments.protocol import protocol_overrides, ring_metrics, run_episode
+from experiments.recording import Recorder, record
+from experiments.rendezvous_eval import agent_model, grid_metrics, rendezvous_metrics
 from experiments.robot_eval import consensus_metrics, line_follower_metrics, warehouse_metrics
-from experiments.schema import ConsensusEnvSchema, ProtocolSchema
+from experiments.schema import (
+    ConsensusEnvSchema,
+    ObstacleAvoidanceEnvSchema,
+    ProtocolSchema,
+    RendezvousEnvSchema,
+    RendezvousGridEnvSchema,
+)
 from marl import EnvSource, LearnedPolicy, pettingzoo_env
+from robots.consensus import ConsensusProtocol
 
 
 class TorchRLEnvMaker:
@@ -66,13 +77,31 @@ def env_source(env_cfg: Any) -> EnvSource:
     if build.is_highway(env_cfg):
         # Not the backend: a policy trained on one simulator may be scored on the other.
         details = {k: getattr(env_cfg, k) for k in ("normalise_obs", "sensing_range", "max_speed")}
+    model = None
+    if isinstance(env_cfg, RendezvousEnvSchema):
+        # What the fuzzy parameters mean: a table for other cores or dynamics is refused.
+        keys = ("step_s", "mass", "damping", "goal_radius", "goal_speed", "position_cores", "velocity_cores")
+        details = {k: getattr(env_cfg, k) for k in keys}
+        model = agent_model(build.robot_config(env_cfg))
+    if isinstance(env_cfg, RendezvousGridEnvSchema):
+        details = {"court": list(env_cfg.court), "cells": list(env_cfg.cells)}
+    if isinstance(env_cfg, ObstacleAvoidanceEnvSchema):
+        details = {"threshold": env_cfg.threshold}
     maker = TorchRLEnvMaker(env_cfg)
-    return EnvSource.probe(maker, env_cfg.name, details, make_raw=maker.raw)
+    return EnvSource.probe(maker, env_cfg.name, details, make_raw=maker.raw, model=model)
 
 
-def ring_episode(env_cfg: Any, policy: Policy, seed: int, protocol: ProtocolSchema) -> tuple[dict, Any, str]:
+def make_scored_env(env_cfg: Any, recorder: Recorder | None = None, **overrides: Any) -> Any:
+    """The task's env, recording itself into ``recorder`` if one is given (experiments.recording)."""
+    env = build.make_env(env_cfg, **overrides)
+    return env if recorder is None else record(env, recorder)
+
+
+def ring_episode(
+    env_cfg: Any, policy: Policy, seed: int, protocol: ProtocolSchema, recorder: Recorder | None = None
+) -> tuple[dict, Any, str]:
     """One episode of the ring protocol: its metrics, its trajectory, and the .sumocfg it ran."""
-    env = build.make_env(env_cfg, **protocol_overrides(protocol.override_s, protocol.control_s))
+    env = make_scored_env(env_cfg, recorder, **protocol_overrides(protocol.override_s, protocol.control_s))
     try:
         trajectory = run_episode(env, policy, seed)
         sumocfg = str(env.simulation.files(trajectory.length).sumocfg)  # for sumo-gui; already built
@@ -83,24 +112,42 @@ def ring_episode(env_cfg: Any, policy: Policy, seed: int, protocol: ProtocolSche
     return metrics, trajectory, sumocfg
 
 
-def highway_episode(env_cfg: Any, policy: Policy, seed: int) -> tuple[dict[str, Any], Any]:
-    env = build.make_env(env_cfg)
+def highway_episode(env_cfg: Any, policy: Policy, seed: int, recorder: Recorder | None = None) -> tuple[dict, Any]:
+    env = make_scored_env(env_cfg, recorder)
     try:
         return run_highway_episode(env, policy, seed)
     finally:
         env.close()
 
 
-def score(env_cfg: Any, policy: Policy, seeds: list[int], protocol: ProtocolSchema) -> tuple[dict[str, Any], Any]:
-    """Metrics averaged over ``seeds``, and the last episode's trajectory (ring, highway) for plots."""
+def score(
+    env_cfg: Any, policy: Policy, seeds: list[int], protocol: ProtocolSchema, recorder: Recorder | None = None
+) -> tuple[dict[str, Any], Any]:
+    """Metrics averaged over ``seeds``, and the last episode's trajectory (ring, highway) for plots.
+
+    With a ``recorder``, every episode is recorded into it (experiments.recording)."""
     if isinstance(env_cfg, ConsensusEnvSchema):
-        env = build.make_env(env_cfg)
+        env = make_scored_env(env_cfg, recorder)
         try:
+            if isinstance(policy, ConsensusProtocol):
+                return protocol_metrics(env, policy, seeds), None
             return consensus_metrics(env, policy, seeds), None
         finally:
             env.close()
+    robot_scores = (
+        (RendezvousEnvSchema, rendezvous_metrics),
+        (RendezvousGridEnvSchema, grid_metrics),
+        (ObstacleAvoidanceEnvSchema, avoidance_metrics),
+    )
+    for schema, metrics in robot_scores:
+        if isinstance(env_cfg, schema):
+            env = make_scored_env(env_cfg, recorder)
+            try:
+                return metrics(scoring_env(env, policy), policy, seeds), None
+            finally:
+                env.close()
     if build.is_warehouse(env_cfg) or build.is_line_follower(env_cfg):
-        env = build.make_env(env_cfg)
+        env = make_scored_env(env_cfg, recorder)
         try:
             view = scoring_env(env, policy)
             if build.is_warehouse(env_cfg):  # deterministic: every free start cell, whatever the seeds
@@ -111,13 +158,13 @@ def score(env_cfg: Any, policy: Policy, seeds: list[int], protocol: ProtocolSche
     if build.is_highway(env_cfg):
         runs, trajectory = [], None
         for seed in seeds:
-            metrics, trajectory = highway_episode(env_cfg, policy, seed)
+            metrics, trajectory = highway_episode(env_cfg, policy, seed, recorder)
             runs.append(metrics)
         return {"backend": env_cfg.backend, "traffic": env_cfg.traffic, **mean_highway_metrics(runs)}, trajectory
     if build.is_ring(env_cfg):
         runs, trajectory = [], None
         for seed in seeds:
-            metrics, trajectory, _ = ring_episode(env_cfg, policy, seed, protocol)
+            metrics, trajectory, _ = ring_episode(env_cfg, policy, seed, protocol, recorder)
             runs.append(metrics)
         return mean_metrics(runs), trajectory
     returns = [play(build.make_env(env_cfg), policy, seed) for seed in seeds]

@@ -167,6 +167,9 @@ class Progress:
             postfix["return"] = f"{self.recent_return:.1f}"
         if "eval_return" in stats:
             postfix["eval"] = f"{stats['eval_return']:.1f}"
+        if "max_change" in stats:  # a model-based solver: how far from convergence
+            postfix["sweeps"] = f"{stats['iterations']:.0f}"
+            postfix["change"] = f"{stats['max_change']:.3g}"
         self.bar.set_postfix(postfix, refresh=False)
 
     def close(self) -> None:
@@ -222,6 +225,7 @@ def job(cfg: DictConfig) -> None:
         "seed": cfg.seed,
         "frames": learner.frames_done,
         "train_wall_s": round(wall, 1),
+        **learner.summary(),
         "eval_seeds": list(cfg.final_eval_seeds),
         **metrics,
     }

@@ -1,4 +1,5 @@
-"""Learners behind one API (marl.learner.Learner): on TorchRL, and tabular Q-learning. Knows no task."""
+"""Learners behind one API (marl.learner.Learner): on TorchRL, tabular Q-learning, and fuzzy Q-iteration and
+WoLF-PHC on a task's known model. Knows no task."""
 
 from __future__ import annotations
 
@@ -7,15 +8,19 @@ from typing import Any
 from marl.config import (
     CollectorConfig,
     DQNConfig,
+    FuzzyQConfig,
     MultiAgentPPOConfig,
     PPOConfig,
     QTableConfig,
     ValueDecompositionConfig,
+    WoLFPHCConfig,
 )
 from marl.dqn import DQNLearner
 from marl.envs import EnvSource, pettingzoo_env
+from marl.fuzzy.learners import FuzzyQLearner, WoLFPHCLearner
 from marl.learner import LearnedPolicy, Learner, MultiAgentLearnedPolicy
 from marl.mappo import MultiAgentPPOLearner
+from marl.model import AgentModel
 from marl.ppo import PPOLearner
 from marl.q_table import QTableLearner
 from marl.value_decomposition import ValueDecompositionLearner
@@ -30,7 +35,10 @@ LEARNERS: dict[str, tuple[type[Learner], type]] = {
     "vdn": (ValueDecompositionLearner, ValueDecompositionConfig),
     "qmix": (ValueDecompositionLearner, ValueDecompositionConfig),
     "q_table": (QTableLearner, QTableConfig),
+    "fuzzy_q": (FuzzyQLearner, FuzzyQConfig),
+    "wolf_phc": (WoLFPHCLearner, WoLFPHCConfig),
 }
+MODEL_BASED = ("fuzzy_q", "wolf_phc")
 MULTI_AGENT = ("shared_ppo", "independent_ppo", "vdn", "qmix")
 
 
@@ -42,18 +50,22 @@ def make_learner(source: EnvSource, cfg: Any, collector: CollectorConfig, seed: 
 
 
 __all__ = [
+    "AgentModel",
     "CollectorConfig",
     "DQNConfig",
     "EnvSource",
+    "FuzzyQConfig",
     "LEARNERS",
     "LearnedPolicy",
     "Learner",
+    "MODEL_BASED",
     "MULTI_AGENT",
     "MultiAgentLearnedPolicy",
     "MultiAgentPPOConfig",
     "PPOConfig",
     "QTableConfig",
     "ValueDecompositionConfig",
+    "WoLFPHCConfig",
     "make_learner",
     "pettingzoo_env",
 ]

@@ -235,3 +235,54 @@ class QTableConfig:
             raise ValueError(f"{key}.lr_end: must be in (0, 1] or null (got {self.lr_end})")
         if self.epsilon_end is not None and not 0 <= self.epsilon_end <= 1:
             raise ValueError(f"{key}.epsilon_end: must be in [0, 1] or null (got {self.epsilon_end})")
+
+
+MEMBERSHIPS = ("triangular", "gaussian")
+
+
+@dataclass
+class FuzzyQConfig:
+    """Fuzzy Q-iteration with the task's model (seed 000's Run 1: triangular cores, gamma 0.96, xi 0.05).
+
+    A frame is one backed-up (core, action) pair, so one sweep is n_cores x n_actions frames.
+    """
+
+    name: str = "fuzzy_q"
+    membership: str = "triangular"  # or gaussian
+    gaussian_width: float = 0.5  # sigma as a fraction of the mean gap to the neighbouring cores
+    gaussian_support: int = 3  # memberships kept per dimension
+    gamma: float = 0.96
+    xi: float = 0.05  # stop once ||theta_{l+1} - theta_l||_inf <= xi
+    max_iterations: int = 10_000
+    synchronise: bool = True  # a faster agent dawdles so that all arrive at the same step
+    log_every: int = 1  # sweeps per logged block (and per callback)
+
+    def validate(self, key: str = "algo") -> None:
+        if self.membership not in MEMBERSHIPS:
+            raise ValueError(f"{key}.membership: must be one of {', '.join(MEMBERSHIPS)} (got {self.membership!r})")
+        _positive(key, self, "gaussian_width", "gaussian_support", "xi", "max_iterations", "log_every")
+        if not 0.0 <= self.gamma < 1.0:
+            raise ValueError(f"{key}.gamma: must be in [0, 1) (got {self.gamma})")
+
+
+@dataclass
+class WoLFPHCConfig(FuzzyQConfig):
+    """WoLF-PHC (Bowling & Veloso 2002) over the fuzzy partition, as seed 000 combines them.
+
+    Every sweep backs theta up by fuzzy Q-iteration and then moves each core's mixed policy
+    towards its greedy action by ``delta_w`` (winning) or ``delta_l`` > ``delta_w`` (losing).
+    Training ends once theta has converged (xi) and every core puts >= 1 - xi on its greedy action.
+    """
+
+    name: str = "wolf_phc"
+    delta_w: float = 0.02
+    delta_l: float = 0.08
+    max_iterations: int = 3000
+
+    def validate(self, key: str = "algo") -> None:
+        super().validate(key)
+        for name in ("delta_w", "delta_l"):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise ValueError(f"{key}.{name}: must be in (0, 1] (got {getattr(self, name)})")
+        if not self.delta_l > self.delta_w:
+            raise ValueError(f"{key}.delta_l: must exceed delta_w={self.delta_w} (got {self.delta_l})")

@@ -18,6 +18,8 @@ from pettingzoo.utils import BaseParallelWrapper
 from torchrl.data import Categorical, TensorSpec
 from torchrl.envs import EnvBase, PettingZooWrapper
 
+from marl.model import AgentModel
+
 EnvMaker = Callable[[], EnvBase]
 GROUP = "agents"
 
@@ -80,10 +82,17 @@ class EnvSource:
     # The task's own (Gymnasium) env, for learners that step it directly rather than through
     # TorchRL (tabular Q-learning); None where the task has none.
     make_raw: Callable[[], Any] | None = None
+    # The task's known model, for model-based learners (marl.fuzzy); None where it has none.
+    model: AgentModel | None = None
 
     @classmethod
     def probe(
-        cls, make: EnvMaker, name: str, details: dict | None = None, make_raw: Callable[[], Any] | None = None
+        cls,
+        make: EnvMaker,
+        name: str,
+        details: dict | None = None,
+        make_raw: Callable[[], Any] | None = None,
+        model: AgentModel | None = None,
     ) -> EnvSource:
         env = make()
         try:
@@ -104,12 +113,13 @@ class EnvSource:
                     agents,
                     tuple(state.shape) if state is not None else None,
                     make_raw,
+                    model,
                 )
             obs_shape = tuple(env.observation_spec["observation"].shape)
             action_spec = env.action_spec.clone()
         finally:
             env.close()
-        return cls(make, obs_shape, action_spec, name, dict(details or {}), make_raw=make_raw)
+        return cls(make, obs_shape, action_spec, name, dict(details or {}), make_raw=make_raw, model=model)
 
     @property
     def discrete(self) -> bool:

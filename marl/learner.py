@@ -117,6 +117,10 @@ class Learner(ABC):
     def policy(self) -> Any:
         """The greedy policy, with a controller's call shape: ``act(obs, info)``, ``reset()``."""
 
+    def summary(self) -> dict[str, float]:
+        """How training went, beyond the frames (iterations to converge, say); the run adds it to metrics.json."""
+        return {}
+
     @abstractmethod
     def _state(self) -> dict[str, Any]: ...
 

@@ -153,7 +153,7 @@ def test_q_table_trains_on_the_line_follower(tmp_path):
         ("experiments.train", ["env=line_follower", "algo=q_table", "env.track=square"], "error: env.track"),
         ("experiments.evaluate", ["env=warehouse", "controller=pid"], "error: controller"),
         ("experiments.evaluate", ["env=line_follower", "controller=idm"], "error: controller"),
-        ("experiments.train", ["env=rendezvous", "algo=ppo"], "error: env: env=rendezvous is solved by fuzzy"),
+        ("experiments.train", ["env=rendezvous", "algo=ppo"], "error: algo: env=rendezvous is solved on its model"),
         ("experiments.train", ["env=consensus", "algo=dqn"], "error: algo"),
         ("experiments.evaluate", ["env=consensus"], "error: controller"),
         ("experiments.train", ["env=consensus", "algo=shared_ppo", "env.num_obstacles=-1"], "error: env.num_obstacles"),

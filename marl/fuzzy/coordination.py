@@ -59,6 +59,7 @@ class RolloutSynchroniser:
         self.transitions = list(transitions)
         self.candidates = [np.asarray(c) for c in candidates]
         self.horizon = int(horizon)
+        self.last_target = 0  # the common arrival step the last call aimed at (> horizon: none)
 
     def arrival(self, agent: int, states: np.ndarray) -> np.ndarray:
         return arrival_steps(self.policies[agent], self.transitions[agent], states, self.horizon)
@@ -72,8 +73,10 @@ class RolloutSynchroniser:
         xs = [np.asarray(x, dtype=float)[None] for x in agent_states]
         base = [self.policies[i](xs[i])[0] for i in range(n)]
         due = [int(self.arrival(i, xs[i])[0]) if active[i] else 0 for i in range(n)]
-        target = max(due)
+        target = self.last_target = max(due)
         actions = list(base)
+        if target > self.horizon:  # someone never arrives within the horizon: no common step to aim for
+            return actions
         for i in range(n):
             if not active[i] or due[i] >= target:
                 continue

@@ -142,6 +142,50 @@ class FuzzyQ:
         return u[0] if x.ndim == 1 else u
 
 
+class FuzzyQIteration:
+    """Fuzzy Q-iteration one sweep at a time (what ``fuzzy_q_iteration`` loops, and learners step).
+
+    Building it samples the model once at every (core, action) and computes the next states'
+    memberships; ``sweep()`` then applies one backup to ``result.theta`` and returns the
+    infinity-norm change.
+    """
+
+    def __init__(
+        self,
+        partition: Partition,
+        n_actions: int,
+        transition: Transition,
+        gamma: float,
+        theta0: np.ndarray | None = None,
+    ) -> None:
+        gamma, n_actions = check_gamma(gamma), check_n_actions(n_actions)
+        start = time.perf_counter()
+        nxt, reward, terminal = sample_model(partition.core_points, n_actions, transition)
+        idx, weight = partition.sparse(nxt)
+        weight[terminal] = 0.0
+        theta = np.zeros((partition.n_cores, n_actions)) if theta0 is None else np.array(theta0, dtype=float)
+        if theta.shape != (partition.n_cores, n_actions):
+            raise ValueError(f"theta0: must have shape {(partition.n_cores, n_actions)}, got {theta.shape}")
+        self.result = FuzzyQ(partition, theta, gamma, setup_time_s=time.perf_counter() - start)
+        self.backup = GreedyBackup(idx, weight, reward, gamma)
+
+    def sweep(self) -> float:
+        """One backup of every (core, action); returns ``||theta_{l+1} - theta_l||_inf``."""
+        start = time.perf_counter()
+        new = self.backup(self.result.theta)
+        change = float(np.abs(new - self.result.theta).max())
+        self.result.theta = new
+        self.result.changes.append(change)
+        self.result.iteration_time_s += time.perf_counter() - start
+        return change
+
+
+def check_iterations(max_iterations: int) -> int:
+    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations or max_iterations < 1:
+        raise ValueError(f"max_iterations: must be an integer >= 1, got {max_iterations!r}")
+    return int(max_iterations)
+
+
 def fuzzy_q_iteration(
     partition: Partition,
     n_actions: int,
@@ -152,26 +196,10 @@ def fuzzy_q_iteration(
     theta0: np.ndarray | None = None,
 ) -> FuzzyQ:
     """Iterate from ``theta0`` (zeros by default) until ``||theta_{l+1} - theta_l||_inf <= xi``."""
-    gamma, xi, n_actions = check_gamma(gamma), check_xi(xi), check_n_actions(n_actions)
-    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations or max_iterations < 1:
-        raise ValueError(f"max_iterations: must be an integer >= 1, got {max_iterations!r}")
-    start = time.perf_counter()
-    nxt, reward, terminal = sample_model(partition.core_points, n_actions, transition)
-    idx, weight = partition.sparse(nxt)
-    weight[terminal] = 0.0
-    theta = np.zeros((partition.n_cores, n_actions)) if theta0 is None else np.array(theta0, dtype=float)
-    if theta.shape != (partition.n_cores, n_actions):
-        raise ValueError(f"theta0: must have shape {(partition.n_cores, n_actions)}, got {theta.shape}")
-    result = FuzzyQ(partition, theta, gamma, setup_time_s=time.perf_counter() - start)
-    backup = GreedyBackup(idx, weight, reward, gamma)
-    start = time.perf_counter()
-    for _ in range(int(max_iterations)):
-        new = backup(result.theta)
-        change = float(np.abs(new - result.theta).max())
-        result.theta = new
-        result.changes.append(change)
-        if change <= xi:
-            result.converged = True
+    xi, max_iterations = check_xi(xi), check_iterations(max_iterations)
+    solver = FuzzyQIteration(partition, n_actions, transition, gamma, theta0)
+    for _ in range(max_iterations):
+        if solver.sweep() <= xi:
+            solver.result.converged = True
             break
-    result.iteration_time_s = time.perf_counter() - start
-    return result
+    return solver.result

@@ -32,7 +32,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from marl.fuzzy.fuzzy_q import FuzzyQ, GreedyBackup, Transition, check_gamma, check_n_actions, check_xi, sample_model
+from marl.fuzzy.fuzzy_q import (
+    FuzzyQ,
+    FuzzyQIteration,
+    Transition,
+    check_gamma,
+    check_iterations,
+    check_n_actions,
+    check_xi,
+)
 from marl.fuzzy.membership import Partition
 
 
@@ -127,6 +135,45 @@ class FuzzyWoLFPHC:
         return self.policy(x) @ np.asarray(action_vectors, dtype=float)
 
 
+class WoLFSweeps:
+    """The seed's combination, one sweep at a time: a fuzzy Q-iteration backup, then a WoLF policy step at every core.
+
+    The Q-parameters follow ``marl.fuzzy.fuzzy_q.FuzzyQIteration`` exactly; the mixed policy
+    ``pi`` moves towards the greedy action of the current ``theta`` by ``delta_w`` or ``delta_l``
+    per sweep. ``settled(xi)``: every core puts at least ``1 - xi`` on its greedy action. That
+    can take far longer than theta's convergence: a policy step takes at most
+    ``delta / (M - 1)`` from each other action, so mass an early greedy action gathered drains
+    slowly.
+    """
+
+    def __init__(
+        self, partition: Partition, n_actions: int, transition: Transition, config: WoLFConfig | None = None
+    ) -> None:
+        self.learner = FuzzyWoLFPHC(partition, n_actions, config)
+        self.solver = FuzzyQIteration(partition, self.learner.n_actions, transition, self.learner.config.gamma)
+        self.solver.result.theta = self.learner.theta
+        self._cores, self._ones = np.arange(partition.n_cores), np.ones(partition.n_cores)
+
+    @property
+    def result(self) -> FuzzyQ:
+        return self.solver.result
+
+    def sweep(self) -> float:
+        change = self.solver.sweep()
+        start = time.perf_counter()
+        self.learner.theta = self.solver.result.theta
+        self.learner.policy_step(self._cores, self._ones)
+        self.solver.result.iteration_time_s += time.perf_counter() - start
+        return change
+
+    def greedy_probability(self) -> np.ndarray:
+        """Each core's probability of its greedy action, (n_cores,)."""
+        return self.learner.pi[self._cores, self.learner.theta.argmax(axis=1)]
+
+    def settled(self, xi: float) -> bool:
+        return bool(self.greedy_probability().min() >= 1.0 - xi)
+
+
 def wolf_fuzzy_q_iteration(
     partition: Partition,
     n_actions: int,
@@ -136,38 +183,17 @@ def wolf_fuzzy_q_iteration(
     max_iterations: int = 10_000,
     settle_policy: bool = False,
 ) -> tuple[FuzzyQ, FuzzyWoLFPHC]:
-    """The seed's combination: fuzzy Q-iteration sweeps, each followed by a WoLF policy step at every core.
-
-    The Q-parameters follow ``marl.fuzzy.fuzzy_q.fuzzy_q_iteration`` exactly; the mixed policy
-    ``pi`` moves towards the greedy action of the current ``theta`` by ``delta_w`` or ``delta_l``
-    per sweep. It stops once ``||theta_{l+1} - theta_l||_inf <= xi`` (the seed's rule, so theta
-    is exactly fuzzy Q-iteration's), and with ``settle_policy`` only once every core also puts at
-    least ``1 - xi`` on its greedy action. That can take far longer: a policy step takes at most
-    ``delta / (M - 1)`` from each other action, so mass an early greedy action gathered drains
-    slowly. Returns the Q result and the learner holding pi.
-    """
-    learner = FuzzyWoLFPHC(partition, n_actions, config)
-    xi = check_xi(xi)
-    start = time.perf_counter()
-    nxt, reward, terminal = sample_model(partition.core_points, learner.n_actions, transition)
-    idx, weight = partition.sparse(nxt)
-    weight[terminal] = 0.0
-    backup = GreedyBackup(idx, weight, reward, learner.config.gamma)
-    result = FuzzyQ(partition, learner.theta, learner.config.gamma, setup_time_s=time.perf_counter() - start)
-    cores, ones = np.arange(partition.n_cores), np.ones(partition.n_cores)
-    start = time.perf_counter()
-    for _ in range(int(max_iterations)):
-        new = backup(learner.theta)
-        change = float(np.abs(new - learner.theta).max())
-        learner.theta = result.theta = new
-        learner.policy_step(cores, ones)
-        result.changes.append(change)
-        settled = not settle_policy or learner.pi[cores, new.argmax(axis=1)].min() >= 1.0 - xi
-        if change <= xi and settled:
-            result.converged = True
+    """``WoLFSweeps`` until ``||theta_{l+1} - theta_l||_inf <= xi`` (the seed's rule), and with
+    ``settle_policy`` only once the mixed policy has also settled. Returns the Q result and the
+    learner holding pi."""
+    xi, max_iterations = check_xi(xi), check_iterations(max_iterations)
+    sweeps = WoLFSweeps(partition, n_actions, transition, config)
+    for _ in range(max_iterations):
+        change = sweeps.sweep()
+        if change <= xi and (not settle_policy or sweeps.settled(xi)):
+            sweeps.result.converged = True
             break
-    result.iteration_time_s = time.perf_counter() - start
-    return result, learner
+    return sweeps.result, sweeps.learner
 
 
 JointStep = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray, bool]]

@@ -28,13 +28,14 @@ RUN1_START = (-4.0, -6.0, -2.0, 2.0, 5.0, 3.0, 2.0, -1.0)  # [x1, y1, vx1, vy1, 
 FORCE_LEVELS = (-2.0, -0.2, 0.0, 0.2, 2.0)
 POSITION_CORES = (-6.0, -3.0, -0.3, -0.1, 0.0, 0.1, 0.3, 3.0, 6.0)
 VELOCITY_CORES = (-3.0, -1.0, 0.0, 1.0, 3.0)
+ACTION_MODES = ("index", "force")
 
 
 def check_cores(cores: Sequence[float], key: str) -> tuple[float, ...]:
     """An odd-length (>= 3), finite, strictly increasing core list, else ConfigError(key, ...)."""
     arr = np.asarray(cores, dtype=float)
     if arr.ndim != 1 or arr.size < 3 or arr.size % 2 == 0:
-        raise ConfigError(key, f"needs an odd number (>= 3) of cores, got {list(np.ravel(arr))}")
+        raise ConfigError(key, f"needs an odd number (>= 3) of cores, got {np.ravel(arr).tolist()}")
     if not np.all(np.isfinite(arr)) or not np.all(np.diff(arr) > 0):
         raise ConfigError(key, f"cores must be finite and strictly increasing, got {arr.tolist()}")
     return tuple(float(c) for c in arr)
@@ -61,7 +62,9 @@ class RendezvousConfig:
     state [x1, y1, vx1, vy1, x2, y2, vx2, vy2]; with ``random_start`` each reset instead draws
     positions uniformly inside the bounds and velocities uniformly in +-``random_speed``.
     ``sync_penalty`` is the extra cost per step while exactly one robot has arrived (see
-    ``robots.rendezvous.dynamics``).
+    ``robots.rendezvous.dynamics``). ``action``: ``"index"``, one force index per robot
+    (``MultiDiscrete``), or ``"force"``, each robot's (fx, fy) in N within the force levels'
+    range (a ``Box`` (2, 2)), for policies that interpolate between the discrete forces.
     """
 
     step_s: float = 0.4
@@ -81,8 +84,11 @@ class RendezvousConfig:
     max_steps: int = 200
     position_cores: tuple[float, ...] = POSITION_CORES
     velocity_cores: tuple[float, ...] = VELOCITY_CORES
+    action: str = "index"
 
     def __post_init__(self) -> None:
+        if self.action not in ACTION_MODES:
+            raise ConfigError("action", f"must be one of {', '.join(ACTION_MODES)}, got {self.action!r}")
         _positive("step_s", self.step_s)
         _integer("substeps", self.substeps)
         _integer("max_steps", self.max_steps)

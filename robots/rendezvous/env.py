@@ -6,7 +6,8 @@ pymunk's ``space.damping`` (see ``robots.rendezvous.dynamics`` for why this make
 bodies follow the closed-form model exactly). The robots share a collision group, so they
 pass through each other: both must end on the origin, and the seed models no collisions.
 
-Action: ``MultiDiscrete([25, 25])``, one force index per robot (``RendezvousModel.forces``).
+Action: ``MultiDiscrete([25, 25])``, one force index per robot (``RendezvousModel.forces``);
+with ``action="force"``, a ``Box`` (2, 2) of each robot's force (N) within the force levels.
 Observation: [x1, y1, vx1, vy1, x2, y2, vx2, vy2], float64, clipped to the bounds (the state
 never leaves them, by the config's validation). Reward: the team reward of
 ``robots.rendezvous.dynamics``. Terminated when both robots have arrived; truncated after
@@ -30,6 +31,7 @@ from gymnasium import spaces
 from robots.errors import ConfigError
 from robots.rendezvous.config import RendezvousConfig
 from robots.rendezvous.dynamics import RendezvousModel
+from robots.reset_options import start_option
 
 
 class RendezvousEnv(gym.Env):
@@ -43,7 +45,11 @@ class RendezvousEnv(gym.Env):
         high = self.config.state_high()
         self.observation_space = spaces.Box(-high, high, dtype=np.float64)
         n = self.model.n_actions
-        self.action_space = spaces.MultiDiscrete([n, n])
+        if self.config.action == "force":
+            levels = self.config.force_levels
+            self.action_space = spaces.Box(min(levels), max(levels), (2, 2), dtype=np.float64)
+        else:
+            self.action_space = spaces.MultiDiscrete([n, n])
         self._space = pymunk.Space()
         self._space.gravity = (0.0, 0.0)
         self._space.damping = math.exp(-self.config.damping / self.config.mass)
@@ -71,10 +77,7 @@ class RendezvousEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        options = dict(options or {})
-        start = options.pop("start", None)
-        if options:
-            raise ValueError(f"options: unknown key(s) {', '.join(map(repr, options))}; allowed is 'start'")
+        start = start_option(options)
         if start is not None:
             start = self.config.check_state(start, "start")
         elif self.config.random_start:
@@ -98,6 +101,16 @@ class RendezvousEnv(gym.Env):
         return s.ravel()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        if self.config.action == "force":
+            forces = np.asarray(action, dtype=float)
+            space = self.action_space
+            slack = 1e-9 * (space.high - space.low)  # an interpolated force may miss a bound by rounding
+            if forces.shape != (2, 2) or not np.all((forces >= space.low - slack) & (forces <= space.high + slack)):
+                raise ValueError(
+                    f"action: must be two robots' (fx, fy) in [{space.low.min():g}, {space.high.max():g}] N, "
+                    f"shape (2, 2), got {action!r}"
+                )
+            return self.step_forces(np.clip(forces, space.low, space.high))
         acts = np.asarray(action)
         if acts.shape != (2,) or not self.action_space.contains(acts.astype(np.int64)):
             raise ValueError(f"action: must be two force indices in [0, {self.model.n_actions - 1}], got {action!r}")
@@ -148,4 +161,6 @@ class RendezvousEnv(gym.Env):
             "arrival_step": list(self._arrival),
             "distance": [float(d) for d in np.hypot(s[:, 0], s[:, 1])],
             "steps": self._steps,
+            "positions": s[:, :2].tolist(),  # [[x1, y1], [x2, y2]], m: for recordings and plots
+            "velocities": s[:, 2:].tolist(),  # m/s
         }

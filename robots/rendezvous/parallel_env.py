@@ -1,4 +1,5 @@
-"""The rendezvous as a PettingZoo ParallelEnv: ``robot_0`` and ``robot_1``, each ``Discrete(25)``.
+"""The rendezvous as a PettingZoo ParallelEnv: ``robot_0`` and ``robot_1``, each ``Discrete(25)``
+(or, with ``action="force"``, a ``Box`` (2,) force in N).
 
 ``observe="full"`` (default): every robot observes the whole 8-dim state, the fully observed
 cooperative stochastic game of the seed. ``observe="own"``: each robot sees only its own
@@ -35,7 +36,11 @@ class RendezvousParallelEnv(ParallelEnv):
         self.state_space = self.env.observation_space
         own = spaces.Box(-high[:4], high[:4], dtype=np.float64)
         self._obs_space = self.env.observation_space if observe == "full" else own
-        self._act_space = spaces.Discrete(self.env.model.n_actions)
+        if self.env.config.action == "force":
+            box = self.env.action_space
+            self._act_space = spaces.Box(box.low[0], box.high[0], dtype=np.float64)
+        else:
+            self._act_space = spaces.Discrete(self.env.model.n_actions)
 
     def observation_space(self, agent: str) -> spaces.Space:
         return self._obs_space
@@ -61,7 +66,11 @@ class RendezvousParallelEnv(ParallelEnv):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"actions: missing an action for {', '.join(missing)}")
-        obs, reward, terminated, truncated, info = self.env.step(np.array([int(actions[a]) for a in self.agents]))
+        if self.env.config.action == "force":
+            joint = np.stack([np.asarray(actions[a], dtype=float) for a in self.agents])
+        else:
+            joint = np.array([int(actions[a]) for a in self.agents])
+        obs, reward, terminated, truncated, info = self.env.step(joint)
         agents = self.agents
         if terminated or truncated:
             self.agents = []

@@ -22,6 +22,7 @@ import numpy as np
 from gymnasium import spaces
 
 from robots.errors import ConfigError
+from robots.reset_options import start_option
 from robots.warehouse.cells import ACTIONS, AISLE, GOAL, KIND_NAMES, MOVES, SHELF, Cell
 from robots.warehouse.layout import (
     DEFAULT_COLS,
@@ -119,10 +120,7 @@ class WarehouseEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[int, dict]:
         super().reset(seed=seed)
-        options = dict(options or {})
-        start = options.pop("start", None)
-        if options:
-            raise ValueError(f"options: unknown key(s) {', '.join(map(repr, options))}; allowed is 'start'")
+        start = start_option(options)
         if start is None:
             start = self.config.start
         if start is None:

@@ -15,7 +15,7 @@ import numpy as np
 
 from sumo_nets.ring.config import RingConfig, validate
 from sumo_nets.ring.failsafe import apply_failsafe
-from sumo_nets.ring.network import DriverType, RingFiles, RingScenario, build_ring, vehicle_id
+from sumo_nets.ring.network import NUM_EDGES, DriverType, RingFiles, RingScenario, build_ring, vehicle_id
 from sumo_nets.session import LibsumoSession
 
 # Speed mode 32: no SUMO check on a commanded speed, so a command is delivered exactly
@@ -187,6 +187,13 @@ class RingSimulation:
             collisions=collisions,
             controlled=controlled,
         )
+
+    def lane_shapes(self) -> list[tuple[float, np.ndarray]]:
+        """The ring's lanes in driving order from position 0: (length m, shape (k, 2) in network x, y).
+
+        For recordings, which place vehicles in the network's coordinates without a call per vehicle."""
+        lanes = [f"e{k}_0" for k in range(NUM_EDGES)]
+        return [(libsumo.lane.getLength(lane), np.array(libsumo.lane.getShape(lane))) for lane in lanes]
 
     def _notify(self) -> None:
         for listener in self._listeners:

@@ -1,0 +1,6 @@
+# @package _global_
+# A frame is one backed-up (core, action) pair: 2025 cores x 25 forces = 50625 per sweep. The
+# budget lets the solver run to convergence; an evaluation every ~10 sweeps.
+frames: 1000000000
+eval_every: 500000
+checkpoint_every: 5000000
