@@ -83,7 +83,7 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
 @pytest.mark.parametrize(
     ("overrides", "start"),
     [
-        (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, independent_ppo"),
+        (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, fuzzy_q"),
         (["algo=vdn", "env=ring"], "error: env: algo=vdn trains several agents: use env=ring_multi"),
         (["algo=ppo", "env=ring_multi"], "error: algo: env=ring_multi has several agents: use algo=shared_ppo"),
         (["algo=qmix", "env=ring_multi", "env.action=continuous"], "error: env.action: algo=qmix needs discrete"),

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import platform
 import subprocess
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from experiments.recording.writer import Recorder, jsonable
+from marl.checkpoint import package_versions
 
 FILE_NAME = "episode.mcap"
 PACKAGES = (
@@ -57,13 +57,7 @@ def git_info() -> dict[str, str]:
 
 
 def versions() -> dict[str, str]:
-    out = {"python": platform.python_version()}
-    for name in PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
+    return {"python": platform.python_version(), **package_versions(PACKAGES)}
 
 
 def start(folder: Path, cfg: DictConfig, run: dict[str, Any]) -> Recorder:
@@ -80,7 +74,7 @@ def finish(recorder: Recorder, metrics: dict[str, Any]) -> int:
     """Write the run's metrics (as metrics.json has them) on ``/metrics``, after every step, and close.
 
     Returns the number of episodes recorded: 0 where the task's scoring drives no env it was given
-    (the rendezvous builds its own; its grid world rolls out a model)."""
+    (the rendezvous grid world scores both robots on model roll-outs)."""
     recorder.write("/metrics", "tmarl.Metrics", recorder.time_ns(0.0), {"metrics": jsonable(metrics)})
     recorder.close()
     return recorder.episode + 1
