@@ -32,17 +32,25 @@ def avoidance_metrics(env: ObstacleAvoidanceEnv, policy: Policy, seeds: list[int
     }
 
 
-def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
-    """Means over layouts of a consensus policy's or the protocol's episodes."""
-    times = [r["time_to_destination"] for r in runs if r["time_to_destination"] is not None]
-    after = [r["mean_inter_robot_distance_after_consensus"] for r in runs]
-    after = [d for d in after if d is not None]
+def summarise(runs: list[dict[str, Any]], missing: float | None = float("nan")) -> dict[str, Any]:
+    """Means over layouts of a consensus policy's or the protocol's episodes (``run_team_episode``'s metrics).
+
+    A mean over no episodes (no success, no consensus) is ``missing``."""
+
+    def mean(key: str) -> float | None:
+        kept = [r[key] for r in runs if r[key] is not None]
+        return float(np.mean(kept)) if kept else missing
+
     return {
         "return": float(np.mean([r["return"] for r in runs])),
         "success_rate": float(np.mean([r["success"] for r in runs])),
+        "successes": int(sum(r["success"] for r in runs)),
         "collisions": int(sum(r["collisions"] for r in runs)),
-        "time_to_destination": float(np.mean(times)) if times else float("nan"),
-        "mean_inter_robot_distance_after_consensus": float(np.mean(after)) if after else float("nan"),
+        "episodes_with_collisions": int(sum(r["collisions"] > 0 for r in runs)),
+        "time_to_destination": mean("time_to_destination"),
+        "mean_inter_robot_distance_after_consensus": mean("mean_inter_robot_distance_after_consensus"),
+        "consensus_time": mean("consensus_time"),
+        "consensus_reached": int(sum(r["consensus_time"] is not None for r in runs)),
         "episodes": len(runs),
     }
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from controllers import Policy
 from experiments.consensus_eval import summarise as summarise_consensus
+from robots.consensus import run_team_episode
 from robots.line_follower import LineFollowerEnv, run_episode
 from robots.warehouse import WarehouseEnv, free_cells, shortest_path_length
 
@@ -68,23 +69,10 @@ def line_follower_metrics(env: LineFollowerEnv, policy: Policy, seeds: list[int]
     }
 
 
-def consensus_episode(env: Any, policy: Policy, seed: int) -> dict[str, Any]:
+def consensus_episode(env: Any, policy: Policy, seed: int, watch: Any = None) -> dict[str, Any]:
     """One episode of a consensus policy with discrete actions (dicts in, dicts out), metrics as the protocol's."""
-    obs, infos = env.reset(seed=seed)
     policy.reset()
-    total, after = 0.0, []
-    while env.agents:
-        obs, rewards, _, _, infos = env.step(policy.act(obs, infos))
-        total += float(np.mean(list(rewards.values())))
-        if env.met:
-            after.append(env.mean_pair_distance())
-    return {
-        "success": bool(env.success),
-        "collisions": int(env.collisions),
-        "time_to_destination": env.time if env.success else None,
-        "mean_inter_robot_distance_after_consensus": float(np.mean(after)) if after else None,
-        "return": total,
-    }
+    return run_team_episode(env, lambda obs, infos: env.step(policy.act(obs, infos)), seed, watch)
 
 
 def consensus_metrics(env: Any, policy: Policy, seeds: list[int]) -> dict[str, Any]:

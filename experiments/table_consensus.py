@@ -39,7 +39,9 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from experiments import build, subprocess_train  # noqa: E402
+from experiments.consensus_eval import summarise  # noqa: E402
 from experiments.learned import policy_from_checkpoint  # noqa: E402
+from experiments.robot_eval import consensus_episode  # noqa: E402
 from experiments.schema import ConsensusEnvSchema  # noqa: E402
 from marl import MULTI_AGENT, CollectorConfig, EnvSource, QTableConfig, make_learner  # noqa: E402
 from robots.consensus import (  # noqa: E402
@@ -164,24 +166,6 @@ def make_protocol(q: np.ndarray | Mapping[str, np.ndarray], env_cfg: ConsensusEn
     return ConsensusProtocol(q, meet_distance=env_cfg.meet_distance, commit_side=commit_side)
 
 
-class PathRecorder:
-    """Wraps a wheel controller and records every robot's position at each call."""
-
-    def __init__(self, protocol: Callable[[Mapping[str, Mapping[str, Any]]], Any]) -> None:
-        self.protocol = protocol
-        self.points: list[np.ndarray] = []
-
-    def reset(self) -> None:
-        self.points = []
-        reset = getattr(self.protocol, "reset", None)
-        if callable(reset):
-            reset()
-
-    def __call__(self, infos: Mapping[str, Mapping[str, Any]]) -> Any:
-        self.points.append(np.array([infos[a]["gps"] for a in infos]))
-        return self.protocol(infos)
-
-
 def passes_obstacle(positions: np.ndarray, obstacles: np.ndarray) -> bool:
     """Did any robot come within ``NEAR_OBSTACLE`` of an obstacle box (so the plot shows avoidance)?"""
     if len(obstacles) == 0:
@@ -203,37 +187,28 @@ def layout_of(env: ConsensusEnv, points: list[np.ndarray]) -> dict[str, Any]:
     }
 
 
+class PathRecorder:
+    """Every robot's position before each step (``watch`` of ``run_team_episode``)."""
+
+    def __init__(self) -> None:
+        self.points: list[np.ndarray] = []
+
+    def __call__(self, env: ConsensusEnv) -> None:
+        self.points.append(env.positions())
+
+
 def protocol_episode(env: ConsensusEnv, protocol: Any, seed: int) -> Rollout:
     """``run_protocol_episode`` (the seed's metrics), with the robots' paths kept."""
-    recorder = PathRecorder(protocol)
-    metrics = run_protocol_episode(env, recorder, seed)
-    return metrics, layout_of(env, recorder.points)
+    path = PathRecorder()
+    metrics = run_protocol_episode(env, protocol, seed, watch=path)
+    return metrics, layout_of(env, path.points)
 
 
 def policy_episode(env: ConsensusEnv, policy: Any, seed: int) -> Rollout:
     """One episode of a discrete-action policy (dict of observations in, dict of actions out), same metrics."""
-    obs, infos = env.reset(seed=seed)
-    policy.reset()
-    total, after, points = 0.0, [], []
-    if env.met:
-        after.append(env.mean_pair_distance())
-    while env.agents:
-        points.append(env.positions())
-        obs, rewards, _, _, infos = env.step(policy.act(obs, infos))
-        total += next(iter(rewards.values()))
-        if env.met:
-            after.append(env.mean_pair_distance())
-    metrics = {
-        "success": bool(env.success),
-        "collisions": env.collisions,
-        "time_to_destination": env.time if env.success else None,
-        "consensus_time": env.consensus_time,
-        "mean_inter_robot_distance_after_consensus": float(np.mean(after)) if after else None,
-        "steps": env.steps,
-        "time": env.time,
-        "return": total,
-    }
-    return metrics, layout_of(env, points)
+    path = PathRecorder()
+    metrics = consensus_episode(env, policy, seed, watch=path)
+    return metrics, layout_of(env, path.points)
 
 
 def score(
@@ -253,27 +228,6 @@ def score(
     finally:
         env.close()
     return runs, shown
-
-
-def _mean(values: list[float | None]) -> float | None:
-    kept = [v for v in values if v is not None]
-    return float(np.mean(kept)) if kept else None
-
-
-def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
-    return {
-        "episodes": len(runs),
-        "success_rate": float(np.mean([r["success"] for r in runs])),
-        "collisions": int(sum(r["collisions"] for r in runs)),
-        "episodes_with_collisions": int(sum(r["collisions"] > 0 for r in runs)),
-        "time_to_destination": _mean([r["time_to_destination"] for r in runs]),
-        "successes": int(sum(r["success"] for r in runs)),
-        "mean_inter_robot_distance_after_consensus": _mean(
-            [r["mean_inter_robot_distance_after_consensus"] for r in runs]
-        ),
-        "consensus_time": _mean([r["consensus_time"] for r in runs]),
-        "consensus_reached": int(sum(r["consensus_time"] is not None for r in runs)),
-    }
 
 
 # -- the end-to-end learner ---------------------------------------------------------------------
@@ -324,7 +278,7 @@ def learner_row(cfg: DictConfig, env_cfg: ConsensusEnvSchema, folder: Path, log:
         "checkpoint": str(checkpoint),
         "frames_trained": trained.get("frames"),
         "train_wall_s": trained.get("train_wall_s"),
-        **summarise(runs),
+        **summarise(runs, missing=None),
         "runs": runs,
     }
 
@@ -461,7 +415,7 @@ def protocol_rows(
             env_cfg, lambda env, seed, p=protocol: protocol_episode(env, p, seed), cfg.layouts, name, log
         )
         shown = shown or trajectory
-        rows.append({"row": name, "label": label, "status": "ok", **summarise(runs), "runs": runs})
+        rows.append({"row": name, "label": label, "status": "ok", **summarise(runs, missing=None), "runs": runs})
     return rows, shown
 
 

@@ -14,7 +14,7 @@ from gymnasium.envs.registration import register, registry
 
 from robots.consensus.arena import OBSTACLE_KIND, WALL_KIND, Arena, ArenaConfig, build_arena
 from robots.consensus.avoidance_env import AvoidanceConfig, ObstacleAvoidanceEnv
-from robots.consensus.env import ConsensusConfig, ConsensusEnv, run_protocol_episode
+from robots.consensus.env import ConsensusConfig, ConsensusEnv, run_protocol_episode, run_team_episode
 from robots.consensus.protocol import ConsensusProtocol
 from robots.consensus.qtable_io import load_q_table, save_q_table, transfer
 from robots.consensus.turns import (
@@ -49,6 +49,7 @@ __all__ = [
     "level_index",
     "load_q_table",
     "run_protocol_episode",
+    "run_team_episode",
     "save_q_table",
     "state_index",
     "threshold_holds",

@@ -312,24 +312,29 @@ class ConsensusEnv(ParallelEnv):
 WheelController = Callable[[Mapping[str, Mapping[str, Any]]], Mapping[str, tuple[float, float]]]
 
 
-def run_protocol_episode(env: ConsensusEnv, protocol: WheelController, seed: int | None = None) -> dict[str, Any]:
-    """Run one episode with a wheel-speed controller (``protocol(infos) -> {agent: (left, right)}``).
+StepFn = Callable[[dict, dict], tuple[dict, dict, dict, dict, dict]]
 
-    Returns ``success``, ``collisions`` (contact begins, all robots), ``time_to_destination``
-    (s at success, else None), ``consensus_time`` (s when consensus latched, else None),
-    ``mean_inter_robot_distance_after_consensus`` (m, the mean pairwise distance averaged over
-    the steps from the latch on; None without consensus), ``steps``, ``time`` and ``return``.
+
+def run_team_episode(
+    env: ConsensusEnv, step: StepFn, seed: int | None = None, watch: Callable[[ConsensusEnv], None] | None = None
+) -> dict[str, Any]:
+    """Run one episode, ``step(obs, infos)`` advancing ``env`` (by ``env.step`` or ``env.step_wheels``).
+
+    ``watch(env)`` is called before every step. Returns ``success``, ``collisions`` (contact
+    begins, all robots), ``time_to_destination`` (s at success, else None), ``consensus_time`` (s
+    when consensus latched, else None), ``mean_inter_robot_distance_after_consensus`` (m, the mean
+    pairwise distance averaged over the steps from the latch on; None without consensus),
+    ``steps``, ``time`` and ``return`` (the team reward summed).
     """
-    _, infos = env.reset(seed=seed)
-    reset = getattr(protocol, "reset", None)
-    if callable(reset):
-        reset()
+    obs, infos = env.reset(seed=seed)
     total = 0.0
     after: list[float] = []
     if env.met:
         after.append(env.mean_pair_distance())
     while env.agents:
-        _, rewards, _, _, infos = env.step_wheels(protocol(infos))
+        if watch is not None:
+            watch(env)
+        obs, rewards, _, _, infos = step(obs, infos)
         total += next(iter(rewards.values()))
         if env.met:
             after.append(env.mean_pair_distance())
@@ -343,3 +348,16 @@ def run_protocol_episode(env: ConsensusEnv, protocol: WheelController, seed: int
         "time": env.time,
         "return": total,
     }
+
+
+def run_protocol_episode(
+    env: ConsensusEnv,
+    protocol: WheelController,
+    seed: int | None = None,
+    watch: Callable[[ConsensusEnv], None] | None = None,
+) -> dict[str, Any]:
+    """``run_team_episode`` with a wheel-speed controller (``protocol(infos) -> {agent: (left, right)}``)."""
+    reset = getattr(protocol, "reset", None)
+    if callable(reset):
+        reset()
+    return run_team_episode(env, lambda obs, infos: env.step_wheels(protocol(infos)), seed, watch)

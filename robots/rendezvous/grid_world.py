@@ -59,15 +59,15 @@ class GridModel:
         self.shape = np.array(config.cells)
         self.half = np.array(config.court)
         self.width = 2 * self.half / self.shape
-        centre = -self.half + (np.arange(max(config.cells))[:, None] + 0.5) * self.width
-        lows, highs = centre - self.width / 2, centre + self.width / 2
         # Goal cells per axis: the closed cell contains 0 (to rounding).
-        tol = 1e-9 * self.width
-        self._goal_axis = [
-            (lows[: config.cells[d], d] <= tol[d]) & (highs[: config.cells[d], d] >= -tol[d]) for d in (0, 1)
-        ]
+        self._goal_axis = []
+        for n, half, width in zip(config.cells, self.half, self.width):
+            edges, tol = -half + np.arange(n + 1) * width, 1e-9 * width
+            self._goal_axis.append((edges[:-1] <= tol) & (edges[1:] >= -tol))
         self.n_cells = int(np.prod(self.shape))
         self.n_actions = len(MOVES)
+        every_cell = np.stack(np.divmod(np.arange(self.n_cells), self.shape[1]), axis=1)
+        self.start_indices = np.flatnonzero(~self.in_goal(every_cell))  # the cells a random start may draw
 
     def in_goal(self, cells: np.ndarray) -> np.ndarray:
         c = np.atleast_2d(np.asarray(cells)).astype(np.intp)
@@ -123,10 +123,7 @@ class RendezvousGridEnv(gym.Env):
         if start is not None:
             self._cell = self.model.cell_of(start)
         else:
-            free = np.flatnonzero(
-                ~self.model.in_goal(np.stack(np.divmod(np.arange(self.model.n_cells), self.model.shape[1]), 1))
-            )
-            self._cell = self.model.cell_of_index(int(self.np_random.choice(free)))
+            self._cell = self.model.cell_of_index(int(self.np_random.choice(self.model.start_indices)))
         self._steps = 0
         self._over = bool(self.model.in_goal(self._cell)[0])
         return int(self.model.index(self._cell)[0]), self._info()
@@ -134,9 +131,7 @@ class RendezvousGridEnv(gym.Env):
     def step(self, action: Any) -> tuple[int, float, bool, bool, dict]:
         if self._over:
             raise RuntimeError("step: the episode is over (or never began); call reset() first")
-        if not self.action_space.contains(action) and not (
-            isinstance(action, int | np.integer) and 0 <= int(action) < self.model.n_actions
-        ):
+        if not self.action_space.contains(action):
             raise ValueError(f"action: must be a move index in [0, {self.model.n_actions - 1}], got {action!r}")
         nxt, reward, terminal = self.model.transition(self._cell[None], np.array([int(action)]))
         self._cell = nxt[0].astype(np.intp)
