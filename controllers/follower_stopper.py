@@ -8,10 +8,13 @@ dx_2 and dx_3 it blends up to U; beyond dx_3 it drives at U.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from controllers.errors import ConfigError
 
 
 @dataclass
@@ -19,6 +22,16 @@ class FollowerStopperParams:
     desired_speed: float = 4.15  # U, m/s: the seed's value (Flow's default is 15)
     dx0: list[float] = field(default_factory=lambda: [4.5, 5.25, 6.0])  # m
     decel: list[float] = field(default_factory=lambda: [1.5, 1.0, 0.5])  # d_k, m/s^2
+
+    def validate(self, key: str = "controller") -> None:
+        """Raise ConfigError at ``key.<field>`` for a value the controller cannot use."""
+        if not self.desired_speed > 0 or not math.isfinite(self.desired_speed):
+            raise ConfigError(f"{key}.desired_speed", f"must be a finite speed > 0 m/s (got {self.desired_speed})")
+        if len(self.dx0) != 3 or not self.dx0[0] < self.dx0[1] < self.dx0[2]:
+            raise ConfigError(f"{key}.dx0", f"must be three increasing gaps in m (got {list(self.dx0)})")
+        d = self.decel
+        if len(d) != 3 or not min(d) > 0 or not d[0] >= d[1] >= d[2]:
+            raise ConfigError(f"{key}.decel", f"must be three decreasing decelerations > 0 (got {list(d)})")
 
 
 def follower_stopper_speed(speed: float, leader_speed: float, gap: float, p: FollowerStopperParams) -> float:

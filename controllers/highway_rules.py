@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from controllers.errors import require_finite
+
 # The highway task's action indices (sumo_nets.highway.ACTIONS; a test checks they agree).
 ACCELERATE, DECELERATE, SHIFT_LANE, DO_NOTHING = 0, 1, 2, 3
 
@@ -21,6 +23,10 @@ class HighwayRulesParams:
     back_min_gap: float = 2.0  # m left to a follower in the other lane when cutting in
     back_time_headway: float = 0.2  # s of gap left to that follower per m/s of its speed
     lane_change_cooldown_s: float = 2.0  # no second lane change before the first is done
+
+    def validate(self, key: str = "controller") -> None:
+        """Every value a finite number >= 0 (``braking`` > 0); ConfigError at ``key.<field>``."""
+        require_finite(self, key, positive=("braking",))
 
 
 def needed_gap(v_follow: float, v_lead: float, braking: float, min_gap: float, headway: float) -> float:

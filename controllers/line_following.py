@@ -2,7 +2,7 @@
 
 Both read only ``info["offset"]``: the line's normalised position in the camera image, in
 [−1, 1], positive when the line is to the robot's right, None when it is lost. Both return
-(left, right) wheel speeds in rad/s, for ``LineFollowerEnv.step_wheels``. Turning right means
+(left, right) wheel speeds in rad/s, for ``LineFollowerEnv`` with ``action="wheels"``. Turning right means
 the left wheel faster than the right one.
 
 On a lost line they turn on the spot towards the side the line was last seen on; the task ends
@@ -12,7 +12,40 @@ an episode on a lost line, so this only matters where that rule is switched off.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
+
+from controllers.errors import ConfigError, require_finite
+
+
+@dataclass
+class PIDParams:
+    """The PID line follower's gains and limits (see ``PIDLineFollower``); the base speed is the env's."""
+
+    kp: float = 3.0
+    ki: float = 1.0
+    kd: float = 0.1
+    max_speed: float = 12.0
+    integral_limit: float = 1.0
+    search_speed: float = 1.0
+
+    def validate(self, key: str = "controller") -> None:
+        require_finite(self, key, positive=("max_speed", "integral_limit"))
+
+
+@dataclass
+class RuleBasedParams:
+    """The three-zone line follower's settings (see ``RuleBasedLineFollower``); the base speed is the env's."""
+
+    threshold: float = 0.1
+    turn_speed: float = 0.8
+    max_speed: float = 12.0
+    search_speed: float = 1.0
+
+    def validate(self, key: str = "controller") -> None:
+        require_finite(self, key, positive=("max_speed",))
+        if not self.threshold < 1:
+            raise ConfigError(f"{key}.threshold", f"must be in [0, 1) (got {self.threshold!r})")
 
 
 def _clip(value: float, limit: float) -> float:

@@ -13,11 +13,14 @@ settles at 4.81 m/s on the 260 m ring, beside the seed's 4.85 m/s.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from controllers.errors import ConfigError
 
 
 @dataclass
@@ -28,6 +31,19 @@ class PISaturationParams:
     s_upper: float = 30.0  # m
     v_catch: float = 1.0  # m/s
     safe_gap_min: float = 1.0  # m (Flow: 4; see the module docstring)
+
+    def validate(self, key: str = "controller") -> None:
+        """Raise ConfigError at ``key.<field>`` for a value the controller cannot use."""
+        for name in ("history_s", "gamma"):
+            value = getattr(self, name)
+            if not value > 0 or not math.isfinite(value):
+                raise ConfigError(f"{key}.{name}", f"must be finite and > 0 (got {value})")
+        for name in ("s_lower", "v_catch", "safe_gap_min"):
+            value = getattr(self, name)
+            if not value >= 0 or not math.isfinite(value):
+                raise ConfigError(f"{key}.{name}", f"must be finite and >= 0 (got {value})")
+        if not self.s_upper > self.s_lower or not math.isfinite(self.s_upper):
+            raise ConfigError(f"{key}.s_upper", f"must be finite and > s_lower={self.s_lower} (got {self.s_upper})")
 
 
 class PISaturation:

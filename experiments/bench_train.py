@@ -1,13 +1,14 @@
-"""Training throughput on the ring: frames/s of whole training (collection and updates) per worker count.
+"""Training throughput: frames/s of whole training (collection and updates) per algo and worker count.
 
     python -m experiments.bench_train                      # every algo, 1 and 2 workers
-    python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # on env=ring_multi
+    python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # several-agent algos
     python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
     python -m experiments.bench_train algos=[dqn] "overrides=['algo.train_every=1']"  # train-config overrides
 
 Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
-starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/ring_*).
-Multi-agent algos run on env=ring_multi (3 AVs); a frame is one env step of all agents.
+starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/<env>_<algo>.yaml).
+Several-agent algos run on ``multi_agent_env`` (by default the ring with 3 AVs); a frame is one
+env step of all agents.
 """
 
 from __future__ import annotations
@@ -18,14 +19,14 @@ import time
 from hydra import compose
 from omegaconf import DictConfig
 
-from experiments import build, tasks
+from controllers.errors import ConfigError
+from experiments import configs
 from experiments.cli import output_dir, run
-from marl import LEARNERS, MULTI_AGENT, CollectorConfig, make_learner
-from sumo_nets.errors import ConfigError
+from marl import LEARNERS, CollectorConfig, caps, make_learner
 
 
 def check(cfg: DictConfig) -> None:
-    build.env_config(cfg.env)
+    configs.env_config(cfg.env)
     if cfg.frames < 1 or not cfg.workers or min(cfg.workers) < 1:
         raise ConfigError("workers", f"frames must be >= 1 and workers a list of counts >= 1 (got {list(cfg.workers)})")
     unknown = [a for a in cfg.algos if a not in LEARNERS]
@@ -33,16 +34,16 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError("algos", f"unknown {unknown}; choose from {', '.join(LEARNERS)}")
 
 
-def train_config(algo: str, overrides: list[str]) -> DictConfig:
-    """The algo and env config that `experiments.train env=ring[_multi] algo=ALGO OVERRIDES` would use."""
-    env = "ring_multi" if algo in MULTI_AGENT else "ring"
-    return compose("train", overrides=[f"algo={algo}", f"env={env}", *overrides])
+def train_config(cfg: DictConfig, algo: str) -> DictConfig:
+    """The config `experiments.train env=ENV algo=ALGO OVERRIDES` would use; several-agent algos on multi_agent_env."""
+    env = cfg.multi_agent_env if caps.SEVERAL_AGENTS in LEARNERS[algo].needs else cfg.env.name
+    return compose("train", overrides=[f"algo={algo}", f"env={env}", *cfg.overrides])
 
 
 def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> float:
-    env_cfg = build.env_config(cfg.env)
-    algo_cfg = build.algo_config(cfg.algo, env_cfg)
-    learner = make_learner(tasks.env_source(env_cfg), algo_cfg, CollectorConfig(workers=workers), seed)
+    task, env_cfg = configs.env_config(cfg.env)
+    algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
+    learner = make_learner(task.env_source(env_cfg), algo_cfg, CollectorConfig(workers=workers), seed)
     marks: list[tuple[float, int]] = []
     learner.train(
         frames + algo_cfg.frames_per_batch, [lambda lr, _: marks.append((time.perf_counter(), lr.frames_done))]
@@ -53,9 +54,7 @@ def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> 
 
 def job(cfg: DictConfig) -> None:
     rows = {}
-    train_cfgs = {
-        algo: train_config(algo, list(cfg.overrides)) for algo in cfg.algos
-    }  # inside Hydra: compose needs no init
+    train_cfgs = {algo: train_config(cfg, algo) for algo in cfg.algos}  # inside Hydra: compose needs no init
     for algo, train_cfg in train_cfgs.items():
         rows[algo] = {}
         for workers in cfg.workers:
@@ -72,7 +71,7 @@ def job(cfg: DictConfig) -> None:
 
 
 def main() -> None:
-    run("bench_train", check, job)
+    run("bench_train", check, job, configs.schemas())
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import dataclasses
 import logging
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import hydra
@@ -20,14 +20,13 @@ from hydra.errors import HydraException, MissingConfigException
 from omegaconf import DictConfig
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
+from controllers.errors import ConfigError
 from experiments import schema
-from robots.errors import ConfigError as RobotConfigError
-from sumo_nets.errors import ConfigError
 
-# Both packages name the key at fault the same way; the CLI reports either in one line.
-CONFIG_ERRORS = (ConfigError, RobotConfigError)
+CONFIG_ERRORS = (ConfigError,)
 
 Check = Callable[[DictConfig], object]
+Schemas = tuple[Mapping[str, type], Mapping[str, type], Mapping[str, type]]  # env, controller, algo options
 
 
 def _omegaconf_cause(error: BaseException) -> OmegaConfBaseException | None:
@@ -59,10 +58,23 @@ def describe(error: BaseException) -> str:
 
 
 def _user_overrides(args: list[str]) -> list[str] | None:
-    """The overrides to pre-check, or None when Hydra should handle the command line alone."""
+    """The overrides to pre-check, or None when Hydra should handle the command line alone.
+
+    Hydra's own keys are left to Hydra, but ``hydra.searchpath``: it adds config folders (a task of
+    your own, docs/extending.md), which the check must see too."""
     if any(a.startswith("-") for a in args):  # --help, --cfg, -m/--multirun, ...: Hydra's business
         return None
-    return [a for a in args if not a.lstrip("+~").startswith("hydra")]
+    return [a for a in args if not a.lstrip("+~").startswith("hydra") or a.lstrip("+~").startswith("hydra.searchpath")]
+
+
+_PRECHECKED: list[str] = []
+
+
+def user_overrides() -> list[str]:
+    """This run's command-line overrides: the job's inside Hydra (a sweep's per job), else the pre-checked ones."""
+    if HydraConfig.initialized():
+        return list(HydraConfig.get().overrides.task)
+    return list(_PRECHECKED)
 
 
 def precheck(config_name: str, overrides: list[str], check: Check) -> str | None:
@@ -80,11 +92,14 @@ def output_dir() -> Path:
     return Path(HydraConfig.get().runtime.output_dir)
 
 
-def run(config_name: str, check: Check, job: Callable[[DictConfig], None]) -> None:
-    """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir."""
-    schema.register()
+def run(config_name: str, check: Check, job: Callable[[DictConfig], None], schemas: Schemas) -> None:
+    """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir.
+
+    ``schemas`` are the options' structured configs (``experiments.configs.schemas()``)."""
+    schema.register(*schemas)
     logging.getLogger("torchrl").setLevel(logging.WARNING)
     overrides = _user_overrides(sys.argv[1:])
+    _PRECHECKED[:] = overrides or []
     if overrides is not None:
         problem = precheck(config_name, overrides, check)
         if problem:

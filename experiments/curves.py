@@ -1,14 +1,18 @@
-"""Learning curves of several algorithms over several seeds: seed 004's Figs 3.3 and 3.4 by default.
+"""Learning curves of several algorithms over several seeds, on any task.
 
-    python -m experiments.curves                      # DQN, Double DQN, Dueling DQN on medium highway traffic
+    python -m experiments.curves                      # the default: Figs 3.3 and 3.4 of the thesis behind seed 004
+    python -m experiments.curves env=cartpole algos=[dqn,ppo] seeds=[0,1]
     python -m experiments.curves hydra.run.dir=DIR    # rerun into DIR: finished runs are reused
 
 Each (algorithm, seed) trains with ``python -m experiments.train`` in its own process,
 ``parallel`` at a time. The training logs give, against training frames:
 
 - the average reward: the mean return of the last ``smooth_episodes`` training episodes
-  (exploration included, as Stable Baselines logs it; seed Fig 3.3);
-- the collisions: training episodes that ended in a collision, cumulated (seed Fig 3.4).
+  (exploration included, as Stable Baselines logs it);
+- the terminations: training episodes that ended by termination (a collision on the highway), cumulated.
+
+``expected_order`` (best first) is an ordering from a source to check the results against, when
+the run trains all of its algorithms (conf/curves.yaml has the thesis' Dueling > Double > vanilla DQN).
 
 Mean and spread over the seeds are drawn per algorithm. The greedy policy of each run is
 also scored on ``eval_seeds``. Writes DIR/average_reward.png, DIR/collisions.png,
@@ -28,9 +32,9 @@ import numpy as np
 from hydra import compose
 from omegaconf import DictConfig, OmegaConf
 
-from experiments import build, plots, subprocess_train
+from controllers.errors import ConfigError
+from experiments import configs, plots, subprocess_train
 from experiments.cli import output_dir, run
-from sumo_nets.errors import ConfigError
 
 GRID_POINTS = 50  # frames at which the curves are compared across seeds
 
@@ -49,16 +53,16 @@ def train_overrides(cfg: DictConfig, algo: str, seed: int) -> list[str]:
 def check(cfg: DictConfig) -> None:
     if not cfg.algos:
         raise ConfigError("algos", "needs at least one algorithm")
-    build.seeds(cfg.seeds, "seeds")
-    build.seeds(cfg.eval_seeds, "eval_seeds")
+    configs.seeds(cfg.seeds, "seeds")
+    configs.seeds(cfg.eval_seeds, "eval_seeds")
     for key in ("frames", "parallel", "smooth_episodes"):
         if cfg[key] < 1:
             raise ConfigError(key, f"must be >= 1 (got {cfg[key]})")
     for algo in cfg.algos:
         train_cfg = compose("train", overrides=train_overrides(cfg, algo, 0))
-        env = build.env_config(train_cfg.env)
-        build.algo_config(train_cfg.algo, env)
-        build.collector_config(train_cfg.collector)
+        task, env = configs.env_config(train_cfg.env)
+        configs.algo_config(train_cfg.algo, task, env)
+        configs.collector_config(train_cfg.collector)
 
 
 def read_scalar(run_folder: Path, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -124,13 +128,14 @@ def markdown(results: dict[str, dict[str, Any]], cfg: DictConfig) -> str:
         f"Ordering by average reward: {' > '.join(by_reward)}.",
         f"Ordering by training collisions (fewest first): {' > '.join(by_collisions)}.",
     ]
-    seed_order = ["dueling_dqn", "double_dqn", "dqn"]
-    if set(seed_order) <= set(results):
-        holds = [a for a in by_reward if a in seed_order] == seed_order
-        holds_c = [a for a in by_collisions if a in seed_order] == seed_order
+    expected = list(cfg.expected_order)
+    if expected and set(expected) <= set(results):  # a run of other algorithms is not checked against it
+        holds = [a for a in by_reward if a in expected] == expected
+        holds_c = [a for a in by_collisions if a in expected] == expected
         lines.append(
-            f"The seed's ordering (Dueling > Double > vanilla) {'holds' if holds else 'does not hold'} in average "
-            f"reward and {'holds' if holds_c else 'does not hold'} in collisions."
+            f"{cfg.expected_order_source or 'The expected'} ordering ({' > '.join(expected)}) "
+            f"{'holds' if holds else 'does not hold'} in average reward and "
+            f"{'holds' if holds_c else 'does not hold'} in collisions."
         )
     return "\n".join(lines) + "\n"
 
@@ -198,7 +203,7 @@ def job(cfg: DictConfig) -> None:
 
 
 def main() -> None:
-    run("curves", check, job)
+    run("curves", check, job, configs.schemas())
 
 
 if __name__ == "__main__":

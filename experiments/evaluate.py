@@ -1,16 +1,14 @@
-"""Score a controller, or a trained checkpoint, on seed 004's ring protocol or on the highway.
+"""Score a controller, or a trained checkpoint, on any task, the way the task scores every policy.
 
     python -m experiments.evaluate env=ring controller=follower_stopper seed=0 hydra.run.dir=DIR
-    python -m experiments.evaluate env=ring checkpoint=RUN/checkpoints/last.pt hydra.run.dir=DIR
+    python -m experiments.evaluate checkpoint=RUN/checkpoints/last.pt hydra.run.dir=DIR
+    python -m experiments.evaluate checkpoint=RUN/checkpoints/best.pt env.backend=highway_env
     python -m experiments.evaluate env=highway controller=highway_rules episodes=10
-    python -m experiments.evaluate env=highway env.backend=highway_env checkpoint=RUN/checkpoints/best.pt
-    python -m experiments.evaluate env=consensus controller=consensus_protocol controller.q_table=RUN/last.pt
 
-Writes DIR/metrics.json, the plots (ring: space_time.png and velocity.png; highway:
-space_time.png of the last episode), the resolved config (DIR/.hydra) and, with record=true,
-DIR/episode.mcap (experiments.recording; experiments.replay rebuilds the plots from it). A checkpoint is
-scored on exactly the protocol a controller is; the highway over ``episodes`` seeds from
-``seed``, with the same metrics on either backend; env=cartpole by mean return.
+A checkpoint brings the env config it was trained on: give no env overrides, or only those that
+leave its observation and action spaces as they were (another backend, ring length, traffic).
+Writes DIR/metrics.json, the task's plots, the resolved config (DIR/.hydra) and, with
+record=true, DIR/episode.mcap (experiments.recording; experiments.replay rebuilds the plots from it).
 """
 
 from __future__ import annotations
@@ -19,143 +17,101 @@ import json
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from controllers import Policy
-from experiments import build, plots, tasks, transfer
+from controllers.errors import ConfigError
+from experiments import configs, learned
 from experiments.cli import output_dir, run
-from experiments.learned import load_checkpoint, policy_from_checkpoint
-from experiments.recording import Recorder
 from experiments.recording import run as recording_run
-from experiments.schema import ProtocolSchema
-from sumo_nets.errors import ConfigError
+from experiments.tasks import Task
 
 
 def check(cfg: DictConfig) -> None:
-    env = build.env_config(cfg.env)
-    build.protocol_config(cfg.protocol, env)
-    build.seeds(cfg.seed, "seed")
-    if cfg.checkpoint:
-        load_checkpoint(cfg.checkpoint, env)
-    else:
-        controller = build.controller_config(cfg.controller, env)
-        if controller.name == "consensus_protocol":
-            transfer.avoidance_table(controller.q_table, env)
-    if cfg.episodes < 1:
+    task, env_cfg, _ = configs.scored_env(cfg)
+    configs.seeds(cfg.seed, "seed")
+    if not cfg.checkpoint:
+        controller = configs.controller_config(cfg.controller, task, env_cfg)
+        env_cfg = configs.controller_env(task, controller, env_cfg)
+    configs.protocol_config(cfg.protocol, task, env_cfg)
+    if cfg.episodes is not None and cfg.episodes < 1:
         raise ConfigError("episodes", f"must be >= 1 (got {cfg.episodes})")
-    if cfg.record and env.name == "cartpole":
-        raise ConfigError("record", "env=cartpole is not recorded (the traffic and robot envs are)")
+    if cfg.record and not task.recordable:
+        raise ConfigError("record", f"env={task.name} is not recorded (the traffic and robot envs are)")
 
 
-def evaluate_policy(
+def policy_of(cfg: DictConfig, task: Task, env_cfg: Any, payload: dict[str, Any] | None) -> tuple[Policy, str, Any]:
+    """The policy to score, its label, and the env config it drives (a controller's action variant)."""
+    if payload is not None:
+        policy, algo = learned.policy_from_checkpoint(
+            payload, task.env_source(env_cfg), lambda p: task.learner_policy(p, env_cfg)
+        )
+        return policy, f"{algo} ({Path(cfg.checkpoint).name})", env_cfg
+    controller = configs.controller_config(cfg.controller, task, env_cfg)
+    env_cfg = configs.controller_env(task, controller, env_cfg)
+    return configs.make_controller(task, controller, env_cfg), controller.name, env_cfg
+
+
+def evaluate(
+    task: Task,
     env_cfg: Any,
     policy: Policy,
     label: str,
-    protocol: ProtocolSchema,
-    seed: int,
+    seeds: list[int],
+    protocol: Any,
     folder: Path,
     make_plots: bool = True,
-    recorder: Recorder | None = None,
-) -> dict[str, Any]:
-    """Run the ring protocol once and write metrics.json and the plots into ``folder`` (and ``recorder``)."""
-    metrics, trajectory, sumocfg = tasks.ring_episode(env_cfg, policy, seed, protocol, recorder)
-    metrics = {"env": env_cfg.name, "controller": label, "seed": seed, **metrics, "sumocfg": sumocfg}
+    recorder: Any = None,
+) -> tuple[dict[str, Any], list[str]]:
+    """Score ``policy``; write metrics.json, the env config it ran and the task's plots into ``folder``.
+
+    Returns the metrics and the plots' file names."""
+    scored, trajectory = task.score(env_cfg, policy, seeds, protocol, recorder)
+    metrics = {"env": task.name, "controller": label, "seed": seeds[0], **scored}
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if make_plots:
-        title = f"{env_cfg.name}, {label}, L={trajectory.length:g} m, seed {seed}"
-        plots.space_time(trajectory, folder / "space_time.png", f"space-time diagram: {title}")
-        plots.velocity(trajectory, folder / "velocity.png", f"velocities: {title} (AVs red)")
-    return metrics
-
-
-def evaluate_controller(
-    env_node: DictConfig,
-    controller_node: DictConfig,
-    protocol_node: DictConfig,
-    seed: int,
-    folder: Path,
-    make_plots: bool = True,
-) -> dict[str, Any]:
-    env_cfg = build.env_config(env_node)
-    controller_cfg = build.controller_config(controller_node, env_cfg)
-    policy = build.make_controller(controller_cfg, env_cfg)
-    protocol = build.protocol_config(protocol_node)
-    return evaluate_policy(env_cfg, policy, controller_cfg.name, protocol, seed, folder, make_plots)
+    (folder / "env_config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(env_cfg)))
+    written = []
+    if make_plots and trajectory is not None:
+        written = task.plots(trajectory, folder, f"{task.name}, {label}, seed {seeds[-1]}")
+    return metrics, written
 
 
 def job(cfg: DictConfig) -> None:
     folder = output_dir()
-    env_cfg = build.env_config(cfg.env)
-    protocol = build.protocol_config(cfg.protocol)
-    if cfg.checkpoint:
-        policy, algo = policy_from_checkpoint(cfg.checkpoint, env_cfg)
-        label = f"{algo} ({Path(cfg.checkpoint).name})"
-    else:
-        controller_cfg = build.controller_config(cfg.controller, env_cfg)
-        if controller_cfg.name == "consensus_protocol":  # its avoidance table is a checkpoint of another task
-            policy, label = transfer.consensus_protocol(controller_cfg, env_cfg), controller_cfg.name
-        else:
-            policy, label = build.make_controller(controller_cfg, env_cfg), controller_cfg.name
+    task, env_cfg, payload = configs.scored_env(cfg)
+    protocol = configs.protocol_config(cfg.protocol, task, env_cfg)
+    policy, label, env_cfg = policy_of(cfg, task, env_cfg, payload)
+    seeds = task.evaluation_seeds(cfg.seed, cfg.episodes)
     recorder = None
     if cfg.record:
-        recorder = recording_run.start(folder, cfg, recording_run.describe(env_cfg, protocol, label, cfg.seed))
+        resolved = OmegaConf.to_container(cfg, resolve=True) | {
+            "env": OmegaConf.to_container(OmegaConf.structured(env_cfg))
+        }
+        meta = {"env": task.name, "controller": label, "seed": cfg.seed} | task.run_metadata(env_cfg, protocol)
+        recorder = recording_run.start(folder, OmegaConf.create(resolved), meta)
+    print(task.describe_evaluation(env_cfg, label, seeds, protocol))
     try:
-        metrics = _evaluate(cfg, env_cfg, policy, label, protocol, folder, recorder)
+        metrics, written = evaluate(task, env_cfg, policy, label, seeds, protocol, folder, cfg.plots, recorder)
+        if recorder is not None and recording_run.finish(recorder, metrics) == 0:
+            print(
+                f"note: the scoring of env={task.name} steps no recorded env: episode.mcap holds metadata and metrics"
+            )
     finally:
         if recorder is not None:
             recorder.close()  # a failed run still leaves a readable file; finish() already closed a good one
-    _report(cfg, env_cfg, folder, metrics)
+    report(metrics, folder, written + ([recording_run.FILE_NAME] if cfg.record else []))
 
 
-def _evaluate(
-    cfg: DictConfig,
-    env_cfg: Any,
-    policy: Policy,
-    label: str,
-    protocol: ProtocolSchema,
-    folder: Path,
-    recorder: Recorder | None,
-) -> dict[str, Any]:
-    if build.is_ring(env_cfg):
-        print(
-            f"evaluating {label} on {env_cfg.name}: IDM for {protocol.override_s:g} s, "
-            f"then the policy for {protocol.control_s:g} s"
-        )
-        metrics = evaluate_policy(env_cfg, policy, label, protocol, cfg.seed, folder, cfg.plots, recorder)
-    else:
-        where = f" ({env_cfg.backend} backend, {env_cfg.traffic} traffic)" if build.is_highway(env_cfg) else ""
-        over = "from every free cell" if build.is_warehouse(env_cfg) else f"over {cfg.episodes} episodes"
-        print(f"evaluating {label} on {env_cfg.name}{where} {over}")
-        seeds = [cfg.seed + k for k in range(cfg.episodes)]
-        scored, trajectory = tasks.score(env_cfg, policy, seeds, protocol, recorder)
-        metrics = {"env": env_cfg.name, "controller": label, "seed": cfg.seed, **scored}
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-        if cfg.plots and build.is_highway(env_cfg):
-            title = f"{env_cfg.name} ({env_cfg.backend}, {env_cfg.traffic}), {label}, seed {seeds[-1]}"
-            plots.highway_space_time(trajectory, folder / "space_time.png", title)
-    if recorder is not None and recording_run.finish(recorder, metrics) == 0:
-        print(f"note: the scoring of env={env_cfg.name} steps no recorded env: episode.mcap holds metadata and metrics")
-    return metrics
-
-
-def _report(cfg: DictConfig, env_cfg: Any, folder: Path, metrics: dict[str, Any]) -> None:
+def report(metrics: dict[str, Any], folder: Path, written: list[str]) -> None:
     width = max(len(k) for k in metrics)
     for key, value in metrics.items():
         print(f"  {key:<{width}}  {value:.3f}" if isinstance(value, float) else f"  {key:<{width}}  {value}")
-    plotted = ""
-    if cfg.plots and build.is_ring(env_cfg):
-        plotted = ", space_time.png, velocity.png"
-    elif cfg.plots and build.is_highway(env_cfg):
-        plotted = ", space_time.png"
-    if cfg.record:
-        plotted += f", {recording_run.FILE_NAME}"
-    print(f"wrote {folder}/metrics.json{plotted}")
+    print(f"wrote {folder}/metrics.json" + "".join(f", {name}" for name in written))
 
 
 def main() -> None:
-    run("evaluate", check, job)
+    run("evaluate", check, job, configs.schemas())
 
 
 if __name__ == "__main__":

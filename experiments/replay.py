@@ -3,12 +3,10 @@
     python -m experiments.replay DIR/episode.mcap            # plots beside the recording
     python -m experiments.replay DIR/episode.mcap --out OUT
 
-Traffic: ``space_time.png`` (and on the ring ``velocity.png``) of the recorded episode, as
-``experiments.evaluate`` draws them. Robots: ``trajectory.png``, every robot's path. Prints the
-metrics: on the ring, the highway and the line follower computed again from the recording
-(experiments.recording.rebuild) and checked against the live run's (``/metrics``); on the other
-robot tasks the live run's. A file that is not a complete MCAP recording is refused in one
-line (exit status 2).
+The recorded task's ``replay`` draws its plots again (the traffic tasks' space-time diagrams,
+the robots' paths) and gives its metrics: computed again from the recording where the task can
+(its steps or its vehicles), and then checked against the live run's (``/metrics``), else the
+live run's. A file that is not a complete MCAP recording is refused in one line (exit status 2).
 """
 
 from __future__ import annotations
@@ -19,6 +17,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from controllers.errors import ConfigError
 from experiments.recording import RecordingError, read_recording
 from experiments.recording.reader import Recording
 
@@ -50,42 +49,18 @@ def differences(rebuilt: dict[str, Any], live: dict[str, Any]) -> list[str]:
     return out
 
 
-def replay(recording: Recording, out: Path) -> tuple[dict[str, Any], list[str]]:
-    """Write the plots into ``out``; return the metrics and the plots' names."""
-    from experiments import plots  # matplotlib: after the file has been read
-    from experiments.recording import rebuild
+def replay(recording: Recording, out: Path) -> tuple[dict[str, Any], list[str], bool]:
+    """Write the plots into ``out``; return the metrics, the plots' names, and whether the metrics were
+    computed again from the recording (else they are the live run's)."""
+    from experiments import tasks  # the task's replay; after the file has been read
 
     run = recording.meta("run")
-    live = (recording.topic("/metrics") or [{"metrics": {}}])[-1]["metrics"]
-    label = f"{run.get('env')}, {run.get('controller')}, seed {run.get('seed')}"
     out.mkdir(parents=True, exist_ok=True)
-    kind = run.get("kind")
-    if kind == "ring":
-        trajectory = rebuild.ring_trajectory(recording)
-        metrics = {k: live[k] for k in ("env", "controller", "seed") if k in live}
-        metrics |= rebuild.ring_episode_metrics(recording, trajectory)  # not sumocfg: the live run's file
-        title = f"{label}, L={trajectory.length:g} m (replayed)"
-        plots.space_time(trajectory, out / "space_time.png", f"space-time diagram: {title}")
-        plots.velocity(trajectory, out / "velocity.png", f"velocities: {title} (AVs red)")
-        return metrics, ["space_time.png", "velocity.png"]
-    header = {k: live[k] for k in ("env", "controller", "seed") if k in live}
-    if kind == "highway":
-        scored, trajectory = rebuild.highway_metrics(recording)
-        title = f"{label} ({run.get('backend')}, {run.get('traffic')}), last episode (replayed)"
-        plots.highway_space_time(trajectory, out / "space_time.png", title)
-        return header | scored, ["space_time.png"]
-    if not recording.topic("/robots"):
-        return live, []  # the task's scoring stepped no recorded env (evaluate said so)
-    tracks = rebuild.robot_tracks(recording)
-    rebuild.plot_robot_tracks(tracks, out / "trajectory.png", f"{label} (replayed)")
-    if run.get("env") == "line_follower":
-        return header | rebuild.line_follower_metrics(recording), ["trajectory.png"]
-    return live, ["trajectory.png"]
-
-
-def rescored(run: dict[str, Any]) -> bool:
-    """Whether replay scores the run again from its steps (else it prints the live run's metrics)."""
-    return run.get("kind") in ("ring", "highway") or run.get("env") == "line_follower"
+    try:
+        task = tasks.get(str(run.get("env")), key="env")
+    except ConfigError as error:
+        raise RecordingError(f"{recording.path}: recorded on a task this install does not have ({error})") from None
+    return task.replay(recording, out)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -96,7 +71,7 @@ def main(argv: list[str] | None = None) -> None:
         if "kind" not in run:
             raise RecordingError(f"{args.recording}: not an experiments.evaluate recording (no 'run' metadata)")
         out = args.out or args.recording.parent
-        metrics, written = replay(recording, out)
+        metrics, written, rescored = replay(recording, out)
     except RecordingError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
@@ -106,7 +81,7 @@ def main(argv: list[str] | None = None) -> None:
     width = max((len(k) for k in metrics), default=0)
     for key, value in metrics.items():
         print(f"  {key:<{width}}  {value:.3f}" if isinstance(value, float) else f"  {key:<{width}}  {value}")
-    if rescored(run):
+    if rescored:
         live = (recording.topic("/metrics") or [{"metrics": {}}])[-1]["metrics"]
         wrong = differences(metrics, live) if live else ["the recording has no /metrics to compare with"]
         print(

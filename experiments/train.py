@@ -24,35 +24,36 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from experiments import build, plots, tasks
+from controllers.errors import ConfigError
+from experiments import configs, plots
 from experiments.cli import output_dir, run
 from experiments.learned import load_checkpoint
+from experiments.tasks import Task
 from marl import Learner, make_learner
 from marl import checkpoint as ckpt
 from marl.logs import TrainingLog
-from sumo_nets.errors import ConfigError
 
 
 def check(cfg: DictConfig) -> None:
-    env = build.env_config(cfg.env)
-    algo = build.algo_config(cfg.algo, env)
-    workers = build.collector_config(cfg.collector).workers
+    task, env = configs.env_config(cfg.env)
+    algo = configs.algo_config(cfg.algo, task, env)
+    workers = configs.collector_config(cfg.collector).workers
     if getattr(algo, "frames_per_batch", workers) % workers:
         raise ConfigError(
             "algo.frames_per_batch",
             f"must be a multiple of collector.workers={workers} (got {algo.frames_per_batch})",
         )
-    build.protocol_config(cfg.protocol, env)
-    build.seeds(cfg.seed, "seed")
-    build.seeds(cfg.eval_seeds, "eval_seeds")
-    build.seeds(cfg.final_eval_seeds, "final_eval_seeds")
+    configs.protocol_config(cfg.protocol, task, env)
+    configs.seeds(cfg.seed, "seed")
+    configs.seeds(cfg.eval_seeds, "eval_seeds")
+    configs.seeds(cfg.final_eval_seeds, "final_eval_seeds")
     if cfg.frames < 1:
         raise ConfigError("frames", f"must be >= 1 (got {cfg.frames})")
     for key in ("eval_every", "checkpoint_every"):
         if cfg[key] < 1:
             raise ConfigError(key, f"must be >= 1 frame (got {cfg[key]})")
     if cfg.resume:
-        payload = load_checkpoint(cfg.resume, env, key="resume", algo=cfg.algo.name)
+        payload = load_checkpoint(cfg.resume, task.identity(env), key="resume", algo=cfg.algo.name)
         for key in ("num_cells", "dueling"):
             trained = payload["algo_config"].get(key)
             if key in payload["algo_config"] and list(np.atleast_1d(trained)) != list(
@@ -86,6 +87,7 @@ class EvaluationCurve:
 
     def __init__(
         self,
+        task: Task,
         env_cfg: Any,
         protocol: Any,
         seeds: list[int],
@@ -95,7 +97,7 @@ class EvaluationCurve:
         checkpoints: Checkpoints,
         start: int,
     ):
-        self.env_cfg, self.protocol, self.seeds, self.every = env_cfg, protocol, list(seeds), every
+        self.task, self.env_cfg, self.protocol, self.seeds, self.every = task, env_cfg, protocol, list(seeds), every
         self.folder, self.log, self.checkpoints = folder, log, checkpoints
         self.points: list[dict[str, float]] = []
         self.next_at = (start // every + 1) * every
@@ -111,11 +113,12 @@ class EvaluationCurve:
         self.best_return = state.get("best_return", -float("inf"))
 
     def evaluate(self, learner: Learner) -> dict[str, Any]:
-        metrics, _ = tasks.score(self.env_cfg, learner.policy(), self.seeds, self.protocol)
+        policy = self.task.learner_policy(learner.policy(), self.env_cfg)
+        metrics, _ = self.task.score(self.env_cfg, policy, self.seeds, self.protocol)
         point = {"frames": learner.frames_done, **{k: v for k, v in metrics.items() if isinstance(v, float)}}
         self.points.append(point)
         self.log.log(point, learner.frames_done, prefix="eval")
-        plots.curve(self.points, self.folder / "curve.png", f"{self.env_cfg.name}: evaluation during training")
+        plots.curve(self.points, self.folder / "curve.png", f"{self.task.name}: evaluation during training")
         (self.folder / "curve.json").write_text(json.dumps(self.points, indent=1) + "\n")
         if point["return"] > self.best_return:
             self.best_return = point["return"]
@@ -178,28 +181,29 @@ class Progress:
 
 def job(cfg: DictConfig) -> None:
     folder = output_dir()
-    env_cfg = build.env_config(cfg.env)
-    algo_cfg = build.algo_config(cfg.algo, env_cfg)
-    protocol = build.protocol_config(cfg.protocol)
-    source = tasks.env_source(env_cfg)
-    learner = make_learner(source, algo_cfg, build.collector_config(cfg.collector), cfg.seed)
-    resumed = load_checkpoint(cfg.resume, env_cfg, key="resume") if cfg.resume else None
+    task, env_cfg = configs.env_config(cfg.env)
+    algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
+    protocol = configs.protocol_config(cfg.protocol, task, env_cfg)
+    source = task.env_source(env_cfg)
+    identity = task.identity(env_cfg)
+    learner = make_learner(source, algo_cfg, configs.collector_config(cfg.collector), cfg.seed)
+    resumed = load_checkpoint(cfg.resume, identity, key="resume") if cfg.resume else None
     if resumed:
         learner.load_state_dict(resumed["learner"])
         print(f"resuming from {cfg.resume} at {learner.frames_done} frames")
-    log = TrainingLog(folder / "logs", f"{env_cfg.name}-{algo_cfg.name}")
+    log = TrainingLog(folder / "logs", f"{task.name}-{algo_cfg.name}")
     resolved = OmegaConf.to_container(cfg, resolve=True)
     checkpoints = Checkpoints(
-        folder / "checkpoints", cfg.checkpoint_every, algo_cfg, source.identity(), resolved, learner.frames_done
+        folder / "checkpoints", cfg.checkpoint_every, algo_cfg, identity, resolved, learner.frames_done
     )
     curve = EvaluationCurve(
-        env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints, learner.frames_done
+        task, env_cfg, protocol, cfg.eval_seeds, cfg.eval_every, folder, log, checkpoints, learner.frames_done
     )
     if resumed:
         curve.restore(resumed.get("run", {}))
     progress = Progress(cfg.frames, learner.frames_done, cfg.progress)
     print(
-        f"training {algo_cfg.name} on {env_cfg.name} for {cfg.frames} frames "
+        f"training {algo_cfg.name} on {task.name} for {cfg.frames} frames "
         f"({cfg.collector.workers} worker{'s' if cfg.collector.workers > 1 else ''}), seed {cfg.seed}"
     )
     stop = StopOnInterrupt()
@@ -218,9 +222,10 @@ def job(cfg: DictConfig) -> None:
     if not curve.points or curve.points[-1]["frames"] != learner.frames_done:
         curve.evaluate(learner)
     last = checkpoints.save(learner)
-    metrics, trajectory = tasks.score(env_cfg, learner.policy(), list(cfg.final_eval_seeds), protocol)
+    final_policy = task.learner_policy(learner.policy(), env_cfg)
+    metrics, trajectory = task.score(env_cfg, final_policy, list(cfg.final_eval_seeds), protocol)
     metrics = {
-        "env": env_cfg.name,
+        "env": task.name,
         "algo": algo_cfg.name,
         "seed": cfg.seed,
         "frames": learner.frames_done,
@@ -230,18 +235,15 @@ def job(cfg: DictConfig) -> None:
         **metrics,
     }
     (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if build.is_ring(env_cfg):
-        plots.space_time(trajectory, folder / "space_time.png", f"space-time: {algo_cfg.name} on {env_cfg.name}")
-        plots.velocity(trajectory, folder / "velocity.png", f"velocities: {algo_cfg.name} on {env_cfg.name}")
-    elif build.is_highway(env_cfg):
-        plots.highway_space_time(trajectory, folder / "space_time.png", f"{algo_cfg.name} on {env_cfg.name}")
+    if trajectory is not None:
+        task.plots(trajectory, folder, f"{algo_cfg.name} on {task.name}, seed {cfg.final_eval_seeds[-1]}")
     summary = ", ".join(f"{k}={v:.3f}" for k, v in metrics.items() if isinstance(v, float) and not k.endswith("_std"))
     print(f"done: {learner.frames_done} frames in {wall:.0f} s; {summary}")
     print(f"wrote {last}, {folder}/metrics.json, curve.png, logs/")
 
 
 def main() -> None:
-    run("train", check, job)
+    run("train", check, job, configs.schemas())
 
 
 if __name__ == "__main__":

@@ -3,8 +3,9 @@ WoLF-PHC on a task's known model. Knows no task."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
+from marl import capabilities as caps
 from marl.config import (
     CollectorConfig,
     DQNConfig,
@@ -25,32 +26,42 @@ from marl.ppo import PPOLearner
 from marl.q_table import QTableLearner
 from marl.value_decomposition import ValueDecompositionLearner
 
-LEARNERS: dict[str, tuple[type[Learner], type]] = {
-    "dqn": (DQNLearner, DQNConfig),
-    "double_dqn": (DQNLearner, DQNConfig),
-    "dueling_dqn": (DQNLearner, DQNConfig),
-    "ppo": (PPOLearner, PPOConfig),
-    "shared_ppo": (MultiAgentPPOLearner, MultiAgentPPOConfig),
-    "independent_ppo": (MultiAgentPPOLearner, MultiAgentPPOConfig),
-    "vdn": (ValueDecompositionLearner, ValueDecompositionConfig),
-    "qmix": (ValueDecompositionLearner, ValueDecompositionConfig),
-    "q_table": (QTableLearner, QTableConfig),
-    "fuzzy_q": (FuzzyQLearner, FuzzyQConfig),
-    "wolf_phc": (WoLFPHCLearner, WoLFPHCConfig),
+
+class LearnerSpec(NamedTuple):
+    """An algorithm: its learner class, its config dataclass, and what it needs of a task."""
+
+    learner: type[Learner]
+    config: type
+    needs: frozenset[str]
+
+
+_Q = frozenset({caps.ONE_AGENT, caps.DISCRETE_ACTIONS})
+_TEAM_Q = frozenset({caps.SEVERAL_AGENTS, caps.DISCRETE_ACTIONS})
+
+LEARNERS: dict[str, LearnerSpec] = {
+    "dqn": LearnerSpec(DQNLearner, DQNConfig, _Q),
+    "double_dqn": LearnerSpec(DQNLearner, DQNConfig, _Q),
+    "dueling_dqn": LearnerSpec(DQNLearner, DQNConfig, _Q),
+    "ppo": LearnerSpec(PPOLearner, PPOConfig, frozenset({caps.ONE_AGENT})),
+    "shared_ppo": LearnerSpec(MultiAgentPPOLearner, MultiAgentPPOConfig, frozenset({caps.SEVERAL_AGENTS})),
+    "independent_ppo": LearnerSpec(MultiAgentPPOLearner, MultiAgentPPOConfig, frozenset({caps.SEVERAL_AGENTS})),
+    "vdn": LearnerSpec(ValueDecompositionLearner, ValueDecompositionConfig, _TEAM_Q),
+    "qmix": LearnerSpec(ValueDecompositionLearner, ValueDecompositionConfig, _TEAM_Q | {caps.GLOBAL_STATE}),
+    "q_table": LearnerSpec(QTableLearner, QTableConfig, _Q | {caps.DISCRETE_OBSERVATIONS}),
+    "fuzzy_q": LearnerSpec(FuzzyQLearner, FuzzyQConfig, frozenset({caps.MODEL})),
+    "wolf_phc": LearnerSpec(WoLFPHCLearner, WoLFPHCConfig, frozenset({caps.MODEL})),
 }
-MODEL_BASED = ("fuzzy_q", "wolf_phc")
-MULTI_AGENT = ("shared_ppo", "independent_ppo", "vdn", "qmix")
 
 
 def make_learner(source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> Learner:
     if cfg.name not in LEARNERS:
         raise ValueError(f"algo: unknown {cfg.name!r}; choose from {', '.join(LEARNERS)}")
-    learner_class, _ = LEARNERS[cfg.name]
-    return learner_class(source, cfg, collector, seed)
+    return LEARNERS[cfg.name].learner(source, cfg, collector, seed)
 
 
 __all__ = [
     "AgentModel",
+    "caps",
     "CollectorConfig",
     "DQNConfig",
     "EnvSource",
@@ -58,8 +69,7 @@ __all__ = [
     "LEARNERS",
     "LearnedPolicy",
     "Learner",
-    "MODEL_BASED",
-    "MULTI_AGENT",
+    "LearnerSpec",
     "MultiAgentLearnedPolicy",
     "MultiAgentPPOConfig",
     "PPOConfig",

@@ -82,17 +82,21 @@ def load(path: Path) -> dict[str, Any]:
     return payload
 
 
+def describe(identity: dict[str, Any]) -> str:
+    """An env identity in words: "env=ring (3 discrete actions, observation continuous (3,))"."""
+    return f"env={identity['env']} ({identity['actions']}, observation {identity['observation']})"
+
+
 def check_matches(payload: dict[str, Any], env_identity: dict, algo: str | None = None) -> None:
-    """Refuse a checkpoint made for another env or algorithm, saying what it was made for."""
+    """Refuse a checkpoint made for another env or algorithm, saying what it was made for.
+
+    An identity (``experiments.tasks``) holds the env's name, its spaces in words, its agents and
+    ``details``: the config values the observations depend on (scales, cores ...)."""
     trained = payload["env"]
     if {k: v for k, v in trained.items() if k != "details"} != {
         k: v for k, v in env_identity.items() if k != "details"
     }:
-        raise CheckpointMismatch(
-            f"trained on env={payload['env']['env']} ({payload['env']['actions']}, observation "
-            f"{tuple(payload['env']['observation_shape'])}), but this run is env={env_identity['env']} "
-            f"({env_identity['actions']}, observation {tuple(env_identity['observation_shape'])})"
-        )
+        raise CheckpointMismatch(f"trained on {describe(trained)}, but this run is {describe(env_identity)}")
     if trained.get("details") != env_identity.get("details"):
         theirs, ours = trained.get("details", {}), env_identity.get("details", {})
         differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))

@@ -1,12 +1,14 @@
 """Hyperparameters of every learner, in one visible place per algorithm.
 
 Defaults are the seed's tables (SPEC.md) where they exist; per-task tuning lives in
-experiments/conf/tuned/. Each ``validate`` raises ValueError naming the key and what it allows.
+experiments/conf/tuned/. Each ``validate`` raises ConfigError naming the key and what it allows.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+from controllers.errors import ConfigError
 
 COLLECTOR_BACKENDS = ("process", "ray")
 
@@ -19,9 +21,11 @@ class CollectorConfig:
 
     def validate(self, key: str = "collector") -> None:
         if self.workers < 1:
-            raise ValueError(f"{key}.workers: must be >= 1 (got {self.workers})")
+            raise ConfigError(f"{key}.workers", f"must be >= 1 (got {self.workers})")
         if self.backend not in COLLECTOR_BACKENDS:
-            raise ValueError(f"{key}.backend: must be one of {', '.join(COLLECTOR_BACKENDS)} (got {self.backend!r})")
+            raise ConfigError(
+                f"{key}.backend", f"must be one of {', '.join(COLLECTOR_BACKENDS)} (got {self.backend!r})"
+            )
 
 
 @dataclass
@@ -61,9 +65,9 @@ class DQNConfig:
         )
         _unit(key, self, "gamma", "eps_init", "eps_end")
         if self.eps_end > self.eps_init:
-            raise ValueError(f"{key}.eps_end: must be <= eps_init={self.eps_init} (got {self.eps_end})")
+            raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")
         if self.loss not in ("l2", "smooth_l1"):
-            raise ValueError(f"{key}.loss: must be l2 or smooth_l1 (got {self.loss!r})")
+            raise ConfigError(f"{key}.loss", f"must be l2 or smooth_l1 (got {self.loss!r})")
         _cells(key, self.num_cells)
 
 
@@ -108,9 +112,9 @@ class PPOConfig:
         )
         _unit(key, self, "gamma", "gae_lambda")
         if self.critic_loss not in ("smooth_l1", "l2"):
-            raise ValueError(f"{key}.critic_loss: must be smooth_l1 or l2 (got {self.critic_loss!r})")
+            raise ConfigError(f"{key}.critic_loss", f"must be smooth_l1 or l2 (got {self.critic_loss!r})")
         if self.minibatch_size > self.frames_per_batch:
-            raise ValueError(f"{key}.minibatch_size: must be <= frames_per_batch={self.frames_per_batch}")
+            raise ConfigError(f"{key}.minibatch_size", f"must be <= frames_per_batch={self.frames_per_batch}")
         _cells(key, self.num_cells)
 
 
@@ -177,14 +181,14 @@ class ValueDecompositionConfig:
         )
         _unit(key, self, "gamma", "eps_init", "eps_end")
         if self.eps_end > self.eps_init:
-            raise ValueError(f"{key}.eps_end: must be <= eps_init={self.eps_init} (got {self.eps_end})")
+            raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")
         if self.value_estimator not in ("td0", "td_lambda"):
-            raise ValueError(f"{key}.value_estimator: must be td0 or td_lambda (got {self.value_estimator!r})")
+            raise ConfigError(f"{key}.value_estimator", f"must be td0 or td_lambda (got {self.value_estimator!r})")
         _unit(key, self, "lmbda")
         if self.team_reward not in ("mean", "sum"):
-            raise ValueError(f"{key}.team_reward: must be mean or sum (got {self.team_reward!r})")
+            raise ConfigError(f"{key}.team_reward", f"must be mean or sum (got {self.team_reward!r})")
         if self.buffer_size < self.batch_size * self.seq_len:
-            raise ValueError(f"{key}.buffer_size: must hold at least batch_size * seq_len frames")
+            raise ConfigError(f"{key}.buffer_size", "must hold at least batch_size * seq_len frames")
         _cells(key, self.num_cells)
 
 
@@ -192,19 +196,19 @@ def _positive(key: str, cfg: object, *names: str) -> None:
     for name in names:
         value = getattr(cfg, name)
         if not value > 0:
-            raise ValueError(f"{key}.{name}: must be > 0 (got {value})")
+            raise ConfigError(f"{key}.{name}", f"must be > 0 (got {value})")
 
 
 def _unit(key: str, cfg: object, *names: str) -> None:
     for name in names:
         value = getattr(cfg, name)
         if not 0.0 <= value <= 1.0:
-            raise ValueError(f"{key}.{name}: must be in [0, 1] (got {value})")
+            raise ConfigError(f"{key}.{name}", f"must be in [0, 1] (got {value})")
 
 
 def _cells(key: str, cells: list[int]) -> None:
     if not cells or min(cells) < 1:
-        raise ValueError(f"{key}.num_cells: must be a non-empty list of layer widths >= 1 (got {list(cells)})")
+        raise ConfigError(f"{key}.num_cells", f"must be a non-empty list of layer widths >= 1 (got {list(cells)})")
 
 
 @dataclass
@@ -230,11 +234,11 @@ class QTableConfig:
         _positive(key, self, "episodes", "log_every", "decay_episodes")
         _unit(key, self, "gamma", "epsilon")
         if not 0 < self.lr <= 1:
-            raise ValueError(f"{key}.lr: must be in (0, 1] (got {self.lr})")
+            raise ConfigError(f"{key}.lr", f"must be in (0, 1] (got {self.lr})")
         if self.lr_end is not None and not 0 < self.lr_end <= 1:
-            raise ValueError(f"{key}.lr_end: must be in (0, 1] or null (got {self.lr_end})")
+            raise ConfigError(f"{key}.lr_end", f"must be in (0, 1] or null (got {self.lr_end})")
         if self.epsilon_end is not None and not 0 <= self.epsilon_end <= 1:
-            raise ValueError(f"{key}.epsilon_end: must be in [0, 1] or null (got {self.epsilon_end})")
+            raise ConfigError(f"{key}.epsilon_end", f"must be in [0, 1] or null (got {self.epsilon_end})")
 
 
 MEMBERSHIPS = ("triangular", "gaussian")
@@ -259,10 +263,10 @@ class FuzzyQConfig:
 
     def validate(self, key: str = "algo") -> None:
         if self.membership not in MEMBERSHIPS:
-            raise ValueError(f"{key}.membership: must be one of {', '.join(MEMBERSHIPS)} (got {self.membership!r})")
+            raise ConfigError(f"{key}.membership", f"must be one of {', '.join(MEMBERSHIPS)} (got {self.membership!r})")
         _positive(key, self, "gaussian_width", "gaussian_support", "xi", "max_iterations", "log_every")
         if not 0.0 <= self.gamma < 1.0:
-            raise ValueError(f"{key}.gamma: must be in [0, 1) (got {self.gamma})")
+            raise ConfigError(f"{key}.gamma", f"must be in [0, 1) (got {self.gamma})")
 
 
 @dataclass
@@ -283,6 +287,6 @@ class WoLFPHCConfig(FuzzyQConfig):
         super().validate(key)
         for name in ("delta_w", "delta_l"):
             if not 0.0 < getattr(self, name) <= 1.0:
-                raise ValueError(f"{key}.{name}: must be in (0, 1] (got {getattr(self, name)})")
+                raise ConfigError(f"{key}.{name}", f"must be in (0, 1] (got {getattr(self, name)})")
         if not self.delta_l > self.delta_w:
-            raise ValueError(f"{key}.delta_l: must exceed delta_w={self.delta_w} (got {self.delta_l})")
+            raise ConfigError(f"{key}.delta_l", f"must exceed delta_w={self.delta_w} (got {self.delta_l})")

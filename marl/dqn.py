@@ -54,7 +54,7 @@ class DQNLearner(QLearner):
     def _build(self) -> None:
         cfg, spec = self.cfg, self.source.action_spec
         if not self.source.discrete:
-            actions = self.source.identity()["actions"]
+            actions = self.source.actions_text()
             raise ValueError(f"algo={cfg.name}: needs discrete actions; this env has {actions}")
         n_obs = self.source.observation_shape[-1]
         net = dueling_q_net(spec.n, cfg.num_cells) if cfg.dueling else mlp(n_obs, spec.n, cfg.num_cells)

@@ -76,7 +76,6 @@ class EnvSource:
     observation_shape: tuple[int, ...]
     action_spec: TensorSpec
     name: str
-    details: dict = field(default_factory=dict)  # what else the observations depend on (scales, ...)
     agents: list[str] = field(default_factory=list)  # empty for a single-agent env
     state_shape: tuple[int, ...] | None = None  # the global state of a multi-agent env, if it has one
     # The task's own (Gymnasium) env, for learners that step it directly rather than through
@@ -90,7 +89,6 @@ class EnvSource:
         cls,
         make: EnvMaker,
         name: str,
-        details: dict | None = None,
         make_raw: Callable[[], Any] | None = None,
         model: AgentModel | None = None,
     ) -> EnvSource:
@@ -109,7 +107,6 @@ class EnvSource:
                     obs_shape,
                     action_spec[0],
                     name,
-                    dict(details or {}),
                     agents,
                     tuple(state.shape) if state is not None else None,
                     make_raw,
@@ -119,7 +116,7 @@ class EnvSource:
             action_spec = env.action_spec.clone()
         finally:
             env.close()
-        return cls(make, obs_shape, action_spec, name, dict(details or {}), make_raw=make_raw, model=model)
+        return cls(make, obs_shape, action_spec, name, make_raw=make_raw, model=model)
 
     @property
     def discrete(self) -> bool:
@@ -137,19 +134,9 @@ class EnvSource:
         """The action spec of the whole group: the per-agent spec with an agent dimension in front."""
         return self.action_spec.expand(self.n_agents, *self.action_spec.shape)
 
-    def identity(self) -> dict:
-        """What a checkpoint must match to be loaded against this env."""
+    def actions_text(self) -> str:
+        """The action spec in words, for error messages: "3 discrete actions", "continuous (1,) in [-1, 1]"."""
         if self.discrete:
-            actions = f"{self.action_spec.n} discrete actions"
-        else:
-            low, high = self.action_spec.space.low, self.action_spec.space.high
-            actions = f"continuous {tuple(self.action_spec.shape)} in [{low.min().item():g}, {high.max().item():g}]"
-        identity = {
-            "env": self.name,
-            "observation_shape": list(self.observation_shape),
-            "actions": actions,
-            "details": self.details,
-        }
-        if self.multi_agent:
-            identity["agents"] = list(self.agents)
-        return identity
+            return f"{self.action_spec.n} discrete actions"
+        low, high = self.action_spec.space.low, self.action_spec.space.high
+        return f"continuous {tuple(self.action_spec.shape)} in [{low.min().item():g}, {high.max().item():g}]"

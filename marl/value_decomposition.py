@@ -31,7 +31,7 @@ class ValueDecompositionLearner(QLearner):
         if not source.multi_agent:
             raise ValueError(f"algo={cfg.name}: needs a multi-agent env (PettingZoo); got env={source.name}")
         if not source.discrete:
-            raise ValueError(f"algo={cfg.name}: needs discrete actions; this env has {source.identity()['actions']}")
+            raise ValueError(f"algo={cfg.name}: needs discrete actions; this env has {source.actions_text()}")
         if cfg.name == "qmix" and source.state_shape is None:
             raise ValueError(f"algo=qmix: the mixer needs the env's state(); env={source.name} has none (use algo=vdn)")
         n, n_actions = source.n_agents, source.action_spec.n

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import pymunk
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.world import ROBOT_CATEGORY, World
 
 # Traction: the default pivot force limit is mass times this acceleration (m/s^2).

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from controllers.errors import ConfigError
 from robots.drive import DifferentialDriveRobot
-from robots.errors import ConfigError
 from robots.world import SENSOR_CATEGORY
 
 # Approximate orientations of the e-puck's ps0..ps7 (Webots model), degrees counter-clockwise

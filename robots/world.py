@@ -23,7 +23,7 @@ from typing import Protocol
 import numpy as np
 import pymunk
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 
 ROBOT_COLLISION_TYPE = 1
 STATIC_COLLISION_TYPE = 2

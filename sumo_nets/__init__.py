@@ -11,11 +11,7 @@ The PettingZoo factories for many agents are ``sumo_nets.ring_multi.parallel_env
 
 from gymnasium.envs.registration import register, registry
 
-from sumo_nets.errors import ConfigError
-
 if "tmarl/Ring-v0" not in registry:
     register(id="tmarl/Ring-v0", entry_point="sumo_nets.ring.env:RingEnv", disable_env_checker=True)
 if "tmarl/Highway-v0" not in registry:
     register(id="tmarl/Highway-v0", entry_point="sumo_nets.highway.env:HighwayEnv", disable_env_checker=True)
-
-__all__ = ["ConfigError"]

@@ -1,24 +1,8 @@
 """The command line: bad input is refused in one line before SUMO starts; good runs write their outputs."""
 
 import json
-import subprocess
-import sys
 
 import pytest
-
-
-def run_cli(module, *args, cwd=None):
-    return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
-
-
-def assert_refused_in_one_line(module, overrides, start, run_dir):
-    """The command exits 2 with one stderr line starting ``start``, before creating its run dir."""
-    result = run_cli(module, *overrides, f"hydra.run.dir={run_dir}")
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(start), result.stderr
-    assert "Traceback" not in result.stderr + result.stdout
-    assert not run_dir.exists()
 
 
 @pytest.mark.parametrize(
@@ -37,7 +21,7 @@ def assert_refused_in_one_line(module, overrides, start, run_dir):
         (["env.action=discrete"], "env.action"),
     ],
 )
-def test_bad_config_is_one_line_naming_the_key(overrides, key, tmp_path):
+def test_bad_config_is_one_line_naming_the_key(run_cli, overrides, key, tmp_path):
     result = run_cli("experiments.evaluate", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
@@ -46,7 +30,7 @@ def test_bad_config_is_one_line_naming_the_key(overrides, key, tmp_path):
     assert not (tmp_path / "run").exists()  # refused before any run started
 
 
-def test_evaluate_writes_metrics_plots_and_resolved_config(tmp_path):
+def test_evaluate_writes_metrics_plots_and_resolved_config(run_cli, tmp_path):
     out = tmp_path / "run"
     result = run_cli(
         "experiments.evaluate", "env=ring", "controller=follower_stopper", "seed=0", f"hydra.run.dir={out}"
@@ -68,7 +52,7 @@ def test_evaluate_writes_metrics_plots_and_resolved_config(tmp_path):
     assert "follower_stopper" in (out / ".hydra" / "config.yaml").read_text()
 
 
-def test_compare_prints_both_controllers_side_by_side(tmp_path):
+def test_compare_prints_both_controllers_side_by_side(run_cli, tmp_path):
     out = tmp_path / "cmp"
     result = run_cli(
         "experiments.compare",
@@ -83,7 +67,7 @@ def test_compare_prints_both_controllers_side_by_side(tmp_path):
         assert (out / name / "metrics.json").exists() and (out / name / "space_time.png").exists()
 
 
-def test_bench_reports_both_loops_and_their_ratio(tmp_path):
+def test_bench_reports_both_loops_and_their_ratio(run_cli, tmp_path):
     result = run_cli("experiments.bench", "steps=300", "warmup_steps=50", f"hydra.run.dir={tmp_path / 'b'}")
     assert result.returncode == 0, result.stderr
     bench = json.loads((tmp_path / "b" / "bench.json").read_text())

@@ -9,6 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 
+from controllers.errors import ConfigError
 from robots.consensus import (
     NUM_ACTIONS,
     NUM_STATES,
@@ -25,7 +26,6 @@ from robots.consensus import (
     state_index,
     transfer,
 )
-from robots.errors import ConfigError
 from robots.sensors import discretise_proximity
 
 EMPTY_TWO = ArenaConfig(num_obstacles=0, starts=[[3.0, 3.0, 0.5], [5.5, 4.5, 2.0]], destination=[7.0, 8.0])
@@ -173,13 +173,13 @@ def test_q_table_shape_mismatch_is_refused(tmp_path) -> None:
 
 
 def test_protocol_meets_then_reaches_the_destination_in_an_empty_arena() -> None:
-    env = ConsensusEnv(ConsensusConfig(arena=EMPTY_TWO))
+    env = ConsensusEnv(ConsensusConfig(arena=EMPTY_TWO, action="wheels"))
     protocol = ConsensusProtocol(np.zeros((NUM_STATES, NUM_ACTIONS)))
     _, infos = env.reset(seed=0)
     assert math.isclose(infos["robot_0"]["distance_to_other"], math.dist((3, 3), (5.5, 4.5)))
     met_distance = None
     while env.agents:
-        _, _, _, _, infos = env.step_wheels(protocol(infos))
+        _, _, _, _, infos = env.step(protocol.act(None, infos))
         if met_distance is None and env.met:
             met_distance = env.mean_pair_distance()
     assert met_distance is not None and met_distance <= 0.2
@@ -190,7 +190,7 @@ def test_protocol_meets_then_reaches_the_destination_in_an_empty_arena() -> None
 
 
 def test_protocol_metrics_with_per_robot_transferred_tables() -> None:
-    env = ConsensusEnv(ConsensusConfig(arena=EMPTY_TWO))
+    env = ConsensusEnv(ConsensusConfig(arena=EMPTY_TWO, action="wheels"))
     tables = dict(zip(env.possible_agents, transfer(np.zeros((NUM_STATES, NUM_ACTIONS)), 2)))
     m = run_protocol_episode(env, ConsensusProtocol(tables), seed=0)
     assert m["success"] and m["collisions"] == 0
@@ -199,7 +199,7 @@ def test_protocol_metrics_with_per_robot_transferred_tables() -> None:
 
 
 def test_protocol_with_default_obstacles_runs_and_reports(learnt_q: np.ndarray) -> None:
-    env = ConsensusEnv()
+    env = ConsensusEnv(ConsensusConfig(action="wheels"))
     results = [run_protocol_episode(env, ConsensusProtocol(learnt_q), seed=s) for s in range(3)]
     for m in results:
         assert set(m) >= {
@@ -265,14 +265,14 @@ def test_random_layouts_keep_starts_and_destination_clear() -> None:
 
 
 def _trajectory(seed: int, q: np.ndarray, steps: int = 300) -> np.ndarray:
-    env = ConsensusEnv()
+    env = ConsensusEnv(ConsensusConfig(action="wheels"))
     protocol = ConsensusProtocol(q)
     _, infos = env.reset(seed=seed)
     out = [env.positions()]
     for _ in range(steps):
         if not env.agents:
             break
-        _, _, _, _, infos = env.step_wheels(protocol(infos))
+        _, _, _, _, infos = env.step(protocol.act(None, infos))
         out.append(env.positions())
     return np.array(out)
 

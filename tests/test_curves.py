@@ -2,8 +2,6 @@
 
 import json
 
-from tests.test_cli import run_cli
-
 TINY = [
     "algos=[dqn,dueling_dqn]",
     "seeds=[0]",
@@ -13,7 +11,7 @@ TINY = [
 ]
 
 
-def test_curves_train_plot_summarise_and_reuse(tmp_path):
+def test_curves_train_plot_summarise_and_reuse(run_cli, tmp_path):
     out = tmp_path / "curves"
     first = run_cli("experiments.curves", *TINY, f"hydra.run.dir={out}")
     assert first.returncode == 0, first.stderr
@@ -28,7 +26,7 @@ def test_curves_train_plot_summarise_and_reuse(tmp_path):
     assert again.returncode == 0 and again.stdout.count("reusing") == 2
 
 
-def test_curves_refuse_bad_config_in_one_line(tmp_path):
+def test_curves_refuse_bad_config_in_one_line(run_cli, tmp_path):
     for overrides, start in (
         (["algos=[]"], "error: algos"),
         (["algos=[qmix]"], "error: env"),

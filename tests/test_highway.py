@@ -7,7 +7,7 @@ from pettingzoo.test import parallel_api_test
 
 from controllers import HighwayRules
 from controllers import highway_rules as rules
-from sumo_nets.errors import ConfigError
+from controllers.errors import ConfigError
 from sumo_nets.highway import ACTIONS, FEATURES, PROFILES, HighwayConfig, HighwayEnv, HighwayParallelEnv
 from sumo_nets.highway.traffic import draw_drivers
 

@@ -4,13 +4,11 @@ import json
 
 import pytest
 
-from tests.test_cli import assert_refused_in_one_line, run_cli
-
 HIGHWAY_METRICS = ("return", "collision_rate", "collisions", "passed", "all_passed_rate", "mean_speed", "episode_steps")
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def trained(run_cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("highway") / "run"
     result = run_cli(
         "experiments.train",
@@ -37,7 +35,7 @@ def test_training_on_the_highway_logs_collisions_and_plots(trained):
 
 
 @pytest.mark.parametrize("backend", ["sumo", "highway_env"])
-def test_a_checkpoint_is_scored_the_same_way_on_both_simulators(trained, backend, tmp_path):
+def test_a_checkpoint_is_scored_the_same_way_on_both_simulators(run_cli, trained, backend, tmp_path):
     out = tmp_path / backend
     result = run_cli(
         "experiments.evaluate",
@@ -54,7 +52,7 @@ def test_a_checkpoint_is_scored_the_same_way_on_both_simulators(trained, backend
     assert (out / "space_time.png").exists()
 
 
-def test_rule_based_controller_on_the_multi_agent_highway(tmp_path):
+def test_rule_based_controller_on_the_multi_agent_highway(run_cli, tmp_path):
     out = tmp_path / "run"
     result = run_cli(
         "experiments.evaluate", "env=highway_multi", "controller=highway_rules", "episodes=1", f"hydra.run.dir={out}"
@@ -81,15 +79,15 @@ def test_rule_based_controller_on_the_multi_agent_highway(tmp_path):
         ("experiments.train", ["env=highway", "env.num_agents=2"], "error: env.num_agents"),
     ],
 )
-def test_bad_highway_config_is_one_line(module, overrides, start, tmp_path):
+def test_bad_highway_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
     assert_refused_in_one_line(module, overrides, start, tmp_path / "run")
 
 
-def test_a_highway_checkpoint_is_refused_on_the_ring(trained, tmp_path):
+def test_a_highway_checkpoint_is_refused_on_the_ring(run_cli, trained, tmp_path):
     result = run_cli(
         "experiments.evaluate",
         "env=ring",
         f"checkpoint={trained / 'checkpoints' / 'last.pt'}",
         f"hydra.run.dir={tmp_path}",
     )
-    assert result.returncode == 2 and result.stderr.startswith("error: checkpoint: trained on env=highway")
+    assert result.returncode == 2 and result.stderr.startswith("error: env: the checkpoint was trained on env=highway")

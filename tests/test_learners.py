@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from experiments import tasks
-from experiments.schema import CartPoleSchema, RingEnvSchema
+from experiments.tasks.cartpole import CartPoleSchema
+from experiments.tasks.ring import RingEnvSchema
 from marl import CollectorConfig, DQNConfig, PPOConfig, make_learner
 from marl import checkpoint as ckpt
 
@@ -38,10 +39,12 @@ def ring(action="continuous"):
     return RingEnvSchema(action=action, **SHORT_RING)
 
 
+def cfg_for(env_name, algo):
+    return CartPoleSchema() if env_name == "cartpole" else ring("continuous" if algo == "ppo" else "discrete")
+
+
 def source_for(env_name, algo):
-    if env_name == "cartpole":
-        return tasks.env_source(CartPoleSchema())
-    return tasks.env_source(ring("continuous" if algo == "ppo" else "discrete"))
+    return tasks.env_source(cfg_for(env_name, algo))
 
 
 @pytest.mark.parametrize("env_name", ["ring", "cartpole"])
@@ -74,7 +77,8 @@ def test_checkpoint_reloads_to_identical_actions(algo, tmp_path):
     learner = make_learner(source, ALGOS[algo], CollectorConfig(), seed=3)
     learner.train(200)
     path = tmp_path / "last.pt"
-    ckpt.save(path, learner, algo, dataclasses.asdict(ALGOS[algo]), source.identity(), {"seed": 3})
+    identity = tasks.identity(cfg_for("ring", algo))
+    ckpt.save(path, learner, algo, dataclasses.asdict(ALGOS[algo]), identity, {"seed": 3})
     payload = ckpt.load(path)
     reloaded = make_learner(source, type(ALGOS[algo])(**payload["algo_config"]), CollectorConfig(), seed=99)
     reloaded.load_state_dict(payload["learner"])
@@ -91,7 +95,7 @@ def test_resume_continues_frames_and_rng_streams(tmp_path):
     learner = make_learner(source, ALGOS["dqn"], CollectorConfig(), seed=0)
     learner.train(200)
     path = tmp_path / "ckpt.pt"
-    ckpt.save(path, learner, "dqn", dataclasses.asdict(ALGOS["dqn"]), source.identity(), {})
+    ckpt.save(path, learner, "dqn", dataclasses.asdict(ALGOS["dqn"]), tasks.identity(CartPoleSchema()), {})
     expected_draw = torch.rand(4)  # what the stream gives right after the save
     eps = learner.exploration.eps.item()
     resumed = make_learner(source, ALGOS["dqn"], CollectorConfig(), seed=12345)
@@ -116,11 +120,11 @@ def test_checkpoint_for_another_env_is_refused(tmp_path):
     cart = source_for("cartpole", "ppo")
     learner = make_learner(cart, ALGOS["ppo"], CollectorConfig(), seed=0)
     path = tmp_path / "cart.pt"
-    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), cart.identity(), {})
+    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), tasks.identity(CartPoleSchema()), {})
     with pytest.raises(ckpt.CheckpointMismatch, match="trained on env=cartpole"):
-        ckpt.check_matches(ckpt.load(path), source_for("ring", "ppo").identity())
+        ckpt.check_matches(ckpt.load(path), tasks.identity(cfg_for("ring", "ppo")))
     with pytest.raises(ckpt.CheckpointMismatch, match="algo=ppo"):
-        ckpt.check_matches(ckpt.load(path), cart.identity(), algo="dqn")
+        ckpt.check_matches(ckpt.load(path), tasks.identity(CartPoleSchema()), algo="dqn")
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ckpt.CheckpointMismatch, match="not a readable checkpoint"):
         ckpt.load(tmp_path / "junk.pt")
@@ -130,7 +134,7 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     source = source_for("cartpole", "ppo")
     learner = make_learner(source, ALGOS["ppo"], CollectorConfig(), seed=0)
     path = tmp_path / "last.pt"
-    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), source.identity(), {})
+    ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), tasks.identity(CartPoleSchema()), {})
     good = path.read_bytes()
 
     def crash(*args, **kwargs):
@@ -138,5 +142,5 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
 
     monkeypatch.setattr(torch, "save", crash)
     with pytest.raises(OSError):
-        ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), source.identity(), {})
+        ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), tasks.identity(CartPoleSchema()), {})
     assert path.read_bytes() == good and list(tmp_path.iterdir()) == [path]

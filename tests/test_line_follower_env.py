@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+from controllers.errors import ConfigError
 from controllers.line_following import PIDLineFollower, RuleBasedLineFollower
-from robots.errors import ConfigError
 from robots.line_follower import (
     LOST_REWARD,
     LineFollowerConfig,
@@ -66,10 +66,10 @@ def test_on_the_line_reward_and_state_follow_the_perception() -> None:
 
 
 def test_losing_the_line_gives_minus_ten_and_ends_the_episode() -> None:
-    env = LineFollowerEnv()
+    env = LineFollowerEnv(LineFollowerConfig(action="wheels"))
     env.reset(seed=0)
     for _ in range(60):
-        obs, reward, terminated, truncated, info = env.step_wheels(-6.0, 6.0)  # spin on the spot
+        obs, reward, terminated, truncated, info = env.step((-6.0, 6.0))  # spin on the spot
         if info["line_lost"]:
             break
     else:
@@ -87,8 +87,11 @@ def test_time_cap_truncates() -> None:
     assert LineFollowerEnv().max_episode_s == pytest.approx(3 * LineFollowerEnv().nominal_lap_s)
 
 
+WHEELS = LineFollowerConfig(action="wheels")
+
+
 def test_pid_laps_the_circle() -> None:
-    env = LineFollowerEnv()
+    env = LineFollowerEnv(WHEELS)
     m = run_episode(env, PIDLineFollower(), seed=0)
     assert m["lap_complete"] and not m["line_lost"] and not m["truncated"]
     assert m["mean_abs_offset"] < 0.2 and m["max_distance_to_line"] < 0.15
@@ -96,7 +99,7 @@ def test_pid_laps_the_circle() -> None:
 
 
 def test_rule_based_laps_the_circle() -> None:
-    m = run_episode(LineFollowerEnv(), RuleBasedLineFollower(), seed=3)
+    m = run_episode(LineFollowerEnv(WHEELS), RuleBasedLineFollower(), seed=3)
     assert m["lap_complete"] and not m["line_lost"] and 25.0 < m["lap_time"] < 40.0
     assert m["mean_abs_offset"] < 0.3
 
@@ -112,12 +115,12 @@ def test_the_discrete_actions_follow_every_track(track: str) -> None:
 
 def test_same_seed_same_trajectory() -> None:
     def trajectory(seed: int) -> list[tuple[float, float, float]]:
-        env = LineFollowerEnv(LineFollowerConfig(camera_noise=20.0))
+        env = LineFollowerEnv(LineFollowerConfig(camera_noise=20.0, action="wheels"))
         obs, info = env.reset(seed=seed)
         policy = PIDLineFollower()
         poses = [info["pose"]]
         for _ in range(40):
-            obs, _, _, _, info = env.step_wheels(*policy.act(obs, info))
+            obs, _, _, _, info = env.step(policy.act(obs, info))
             poses.append(info["pose"])
         return poses
 
@@ -162,14 +165,14 @@ def test_validate_returns_the_config_and_bad_commands_are_refused() -> None:
     for bad in (3, -1, 1.0, True):
         with pytest.raises(ValueError, match=r"^action: must be an integer in \[0, 2\]"):
             env.step(bad)
-    with pytest.raises(ValueError, match="^left:"):
-        env.step_wheels(float("nan"), 0.0)
+    wheels = LineFollowerEnv(WHEELS)
+    wheels.reset(seed=0)
+    assert wheels.action_space.shape == (2,)
+    for bad in ((float("nan"), 0.0), (1.0, 2.0, 3.0), "fast"):
+        with pytest.raises(ValueError, match="^action: must be two finite wheel speeds"):
+            wheels.step(bad)
 
 
-def test_run_episode_refuses_an_odd_command() -> None:
-    class Bad(Greedy):
-        def act(self, obs: Any, info: dict[str, Any]) -> Any:
-            return (1.0, 2.0, 3.0)
-
-    with pytest.raises(ValueError, match="^policy:"):
-        run_episode(LineFollowerEnv(), Bad(7), seed=0)
+def test_an_unknown_action_variant_is_refused() -> None:
+    with pytest.raises(ValueError, match="^action: must be one of index, wheels"):
+        LineFollowerConfig(action="throttle")

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
+from controllers.errors import ConfigError
 from robots.drive import PIONEER_P3DX, DifferentialDriveRobot, wheel_to_body
-from robots.errors import ConfigError
 from robots.line_follower import (
     PerceptionConfig,
     action_to_wheel_speeds,

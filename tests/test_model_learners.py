@@ -7,14 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from experiments import build, tasks
-from experiments.rendezvous_eval import grid_metrics, rendezvous_metrics
-from experiments.schema import RendezvousEnvSchema, RendezvousGridEnvSchema
+from experiments import tasks
+from experiments.tasks.rendezvous import RendezvousEnvSchema, rendezvous_metrics
+from experiments.tasks.rendezvous_grid import RendezvousGridEnvSchema, grid_metrics
 from marl import CollectorConfig, FuzzyQConfig, QTableConfig, WoLFPHCConfig, make_learner
 from marl import checkpoint as ckpt
 from marl.fuzzy import TriangularPartition, fuzzy_q_iteration
 from robots.rendezvous import RendezvousConfig, RendezvousGridConfig, RendezvousGridEnv, RendezvousModel
-from tests.test_cli import assert_refused_in_one_line, run_cli
 
 # A coarser partition than the seed's: a checkpoint of the seed's does not fit it.
 SMALL = {"position_cores": [-6.0, -0.3, 0.0, 0.3, 6.0], "velocity_cores": [-3.0, 0.0, 3.0]}
@@ -45,7 +44,7 @@ def solved():
 
 def test_fuzzy_q_learner_is_fuzzy_q_iteration_and_stops_at_convergence(solved):
     env_cfg, learner = solved
-    config = build.robot_config(env_cfg)
+    config = tasks.task_of(env_cfg).robot_config(env_cfg)
     model = RendezvousModel(config)
     cores = [config.position_cores] * 2 + [config.velocity_cores] * 2
     direct = fuzzy_q_iteration(TriangularPartition(cores), model.n_actions, model.robot_transition, 0.96, 0.05)
@@ -58,7 +57,7 @@ def test_fuzzy_q_learner_is_fuzzy_q_iteration_and_stops_at_convergence(solved):
 
 def test_fuzzy_policy_brings_both_robots_home_together_and_beats_random(solved):
     env_cfg, learner = solved
-    env = build.make_env(env_cfg)
+    env = tasks.make_env(env_cfg)
     learned = rendezvous_metrics(env, learner.policy(), seeds=[0, 1, 2])
     random = rendezvous_metrics(env, RandomForces(0), seeds=[0, 1, 2])
     assert learned["success_rate"] == 1.0 and learned["s0_success"] == 1.0
@@ -71,7 +70,7 @@ def test_without_the_synchroniser_the_robots_arrive_apart(solved):
     env_cfg, learner = solved
     learner.cfg = replace(learner.cfg, synchronise=False)
     try:
-        alone = rendezvous_metrics(build.make_env(env_cfg), learner.policy(), seeds=[0, 1, 2])
+        alone = rendezvous_metrics(tasks.make_env(env_cfg), learner.policy(), seeds=[0, 1, 2])
     finally:
         learner.cfg = replace(learner.cfg, synchronise=True)
     assert alone["success_rate"] == 1.0 and alone["arrival_time_difference_s"] > 0.0
@@ -83,7 +82,7 @@ def test_fuzzy_checkpoint_resumes_to_the_same_solution_and_actions(solved, tmp_p
     partial.train(10 * 2025 * 25)
     assert len(partial.changes) == 10 and not partial.converged
     path = tmp_path / "fuzzy.pt"
-    ckpt.save(path, partial, "fuzzy_q", {}, tasks.env_source(env_cfg).identity(), {}, {})
+    ckpt.save(path, partial, "fuzzy_q", {}, tasks.identity(env_cfg), {}, {})
     resumed = learner_for(env_cfg, FuzzyQConfig(), seed=7)
     resumed.load_state_dict(ckpt.load(path)["learner"])
     resumed.train(10**12)
@@ -103,13 +102,13 @@ def test_wolf_phc_learner_follows_fuzzy_q_and_settles_its_policy():
     sweeps = len(learner.changes)
     theta_done = next(k + 1 for k, c in enumerate(learner.changes) if c <= 0.05)
     assert learner.converged and theta_done < sweeps  # the policy settles after theta has converged
-    config = build.robot_config(env_cfg)
+    config = tasks.task_of(env_cfg).robot_config(env_cfg)
     model = RendezvousModel(config)
     partition = TriangularPartition([config.position_cores] * 2 + [config.velocity_cores] * 2)
     direct = fuzzy_q_iteration(partition, 25, model.robot_transition, 0.96, 1e-12, max_iterations=sweeps)
     assert np.allclose(learner.theta, direct.theta)  # theta is exactly fuzzy Q-iteration's
     assert np.allclose(learner.pi.sum(axis=1), 1.0) and learner.summary()["min_greedy_probability"] >= 0.95
-    metrics = rendezvous_metrics(build.make_env(env_cfg), learner.policy(), seeds=[0, 1])
+    metrics = rendezvous_metrics(tasks.make_env(env_cfg), learner.policy(), seeds=[0, 1])
     assert metrics["success_rate"] == 1.0 and metrics["s0_success"] == 1.0
     assert metrics["s0_arrival_time_difference_s"] == 0.0
 
@@ -155,7 +154,7 @@ def test_grid_env_refuses_bad_config_and_moves():
         env.step(9)
 
 
-def test_cli_trains_fuzzy_q_to_convergence_and_evaluates_the_checkpoint(tmp_path):
+def test_cli_trains_fuzzy_q_to_convergence_and_evaluates_the_checkpoint(run_cli, assert_refused_in_one_line, tmp_path):
     run = tmp_path / "fuzzy"
     trained = run_cli("experiments.train", "env=rendezvous", "algo=fuzzy_q", "progress=false", f"hydra.run.dir={run}")
     assert trained.returncode == 0, trained.stderr
@@ -175,7 +174,7 @@ def test_cli_trains_fuzzy_q_to_convergence_and_evaluates_the_checkpoint(tmp_path
     assert_refused_in_one_line(
         "experiments.evaluate",
         ["env=rendezvous", f"checkpoint={run}/checkpoints/last.pt", "env.velocity_cores=[-3,0,3]"],
-        "error: checkpoint:",
+        "error: env.velocity_cores: changes what the checkpoint's policy sees or does",
         tmp_path / "refused",
     )
 
@@ -189,11 +188,13 @@ def test_cli_trains_fuzzy_q_to_convergence_and_evaluates_the_checkpoint(tmp_path
         (["env=rendezvous_grid", "algo=q_table", "env.cells=[7,-8]"], "error: env.cells:"),
     ],
 )
-def test_bad_model_learner_config_is_refused_in_one_line(overrides, start, tmp_path):
+def test_bad_model_learner_config_is_refused_in_one_line(assert_refused_in_one_line, overrides, start, tmp_path):
     assert_refused_in_one_line("experiments.train", overrides, start, tmp_path / "run")
 
 
-def test_avoidance_table_trained_by_the_cli_drives_the_consensus_protocol(tmp_path):
+def test_avoidance_table_trained_by_the_cli_drives_the_consensus_protocol(
+    run_cli, assert_refused_in_one_line, tmp_path
+):
     run = tmp_path / "avoid"
     trained = run_cli(
         "experiments.train", "env=obstacle_avoidance", "algo=q_table", "progress=false", f"hydra.run.dir={run}"

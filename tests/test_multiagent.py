@@ -9,8 +9,10 @@ from pettingzoo import ParallelEnv
 from tensordict import TensorDict
 from torchrl.modules import QMixer, VDNMixer
 
-from experiments import build, tasks
-from experiments.schema import ProtocolSchema, RingEnvSchema
+from controllers.errors import ConfigError
+from experiments import configs, tasks
+from experiments.schema import ProtocolSchema
+from experiments.tasks.ring import RingEnvSchema
 from marl import (
     CollectorConfig,
     EnvSource,
@@ -22,7 +24,6 @@ from marl import (
 from marl import checkpoint as ckpt
 from marl.envs import GROUP
 from marl.recurrent import HIDDEN_KEY, MultiAgentGRUQNet
-from sumo_nets.errors import ConfigError
 
 PPO = {"frames_per_batch": 100, "minibatch_size": 50, "epochs": 2, "num_cells": [16]}
 VALUE = {"frames_per_batch": 100, "init_random_frames": 100, "batch_size": 4, "seq_len": 5, "buffer_size": 2000}
@@ -55,7 +56,7 @@ def test_every_multi_agent_algorithm_trains_saves_reloads_and_evaluates(trained,
     assert learner.frames_done == 300 and learner.updates_done > 0
     assert any(not torch.equal(b, a) for b, a in zip(before, learner.loss.parameters())), "no parameter moved"
     source = tasks.env_source(env_cfg)
-    ckpt.save(tmp_path / "last.pt", learner, algo, vars(ALGOS[algo]), source.identity(), {})
+    ckpt.save(tmp_path / "last.pt", learner, algo, vars(ALGOS[algo]), tasks.identity(env_cfg), {})
     payload = ckpt.load(tmp_path / "last.pt")
     again = make_learner(source, ALGOS[algo], CollectorConfig(), seed=123)
     again.load_state_dict(payload["learner"])
@@ -67,7 +68,7 @@ def test_every_multi_agent_algorithm_trains_saves_reloads_and_evaluates(trained,
         assert a.keys() == set(source.agents)
         for agent in a:
             np.testing.assert_array_equal(a[agent], b[agent])
-    metrics, trajectory = tasks.score(env_cfg, second, [0], SHORT)
+    metrics, trajectory = tasks.task_of(env_cfg).score(env_cfg, second, [0], SHORT)
     assert metrics["num_avs"] == 3 and metrics["saturated_velocity"] >= 0.0
     assert trajectory.is_av.sum() == 3
 
@@ -236,7 +237,7 @@ def test_multi_agent_algorithms_need_a_multi_agent_env_and_the_right_actions():
 
 def test_finer_discrete_accelerations_through_config():
     env_cfg = RingEnvSchema(name="ring_multi", num_avs=3, action="discrete", discrete_levels=5, warmup_s=1.0)
-    env = build.make_env(env_cfg)
+    env = tasks.make_env(env_cfg)
     try:
         assert env.action_space("av_0").n == 5
         np.testing.assert_allclose(env.task.accel_levels, [-1.0, -0.5, 0.0, 0.5, 1.0])
@@ -245,7 +246,7 @@ def test_finer_discrete_accelerations_through_config():
     finally:
         env.close()
     with pytest.raises(ConfigError, match="discrete_levels"):
-        build.env_config(OmegaConf.structured(RingEnvSchema(discrete_levels=1)))
+        configs.env_config(OmegaConf.structured(RingEnvSchema(discrete_levels=1)))
 
 
 def signals_return(policy, episodes=5):

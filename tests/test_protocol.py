@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from controllers import FollowerStopper, IDMController, IDMParams, PerAgent, PISaturation, equilibrium_speed
-from experiments.protocol import protocol_overrides, ring_metrics, run_episode
+from experiments.tasks.ring_protocol import protocol_overrides, ring_metrics, run_episode
 from sumo_nets.ring import RingEnv, RingParallelEnv
 
 PROTOCOL = protocol_overrides(override_s=300.0, control_s=300.0)

@@ -13,14 +13,19 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from experiments import build
-from experiments.protocol import protocol_overrides
-from experiments.recording import Recorder, read_recording, record
+from experiments import tasks
+from experiments.recording import Recorder, read_recording
 from experiments.recording.traffic import Scene
-from experiments.schema import RingEnvSchema
+from experiments.tasks.ring import RingEnvSchema
+from experiments.tasks.ring_protocol import protocol_overrides
 from robots.consensus import ConsensusConfig, ConsensusEnv
 from robots.line_follower import LineFollowerConfig, LineFollowerEnv
 from robots.warehouse import WarehouseConfig, WarehouseEnv
+
+
+def record(env, recorder, task: str):
+    """``env`` recording itself with its task's tap, as experiments.evaluate records it."""
+    return tasks.get(task).recorded(env, recorder)
 
 
 def read_mcap(path: Path) -> tuple[list[tuple[str, str, str, str, int, dict]], dict[str, dict[str, str]]]:
@@ -39,7 +44,7 @@ def run_ring(path: Path, inline: bool | None = None) -> list[dict]:
     """A 3 s warm-up and 3 s of control on the ring, recorded; the infos the env returned, with SUMO's x, y."""
     infos = []
     with Recorder(path, inline=inline) as recorder:
-        env = record(build.make_env(RingEnvSchema(), **protocol_overrides(3.0, 3.0)), recorder)
+        env = record(tasks.make_env(RingEnvSchema(), **protocol_overrides(3.0, 3.0)), recorder, "ring")
         try:
             _, info = env.reset(seed=3)
             done = False
@@ -86,20 +91,18 @@ def test_the_writer_process_and_inline_writing_give_the_same_file(tmp_path):
 
 def test_line_follower_recording_equals_the_envs_info(tmp_path):
     path = tmp_path / "line.mcap"
-    env = LineFollowerEnv(LineFollowerConfig(max_lap_s=1.0))
+    env = LineFollowerEnv(LineFollowerConfig(max_lap_s=1.0, action="wheels"))  # the variant PID and rule-based drive
     rng = np.random.default_rng(0)
     infos, images = [], []
     with Recorder(path) as recorder:
-        recorded = record(env, recorder)
+        recorded = record(env, recorder, "line_follower")
         _, info = recorded.reset(seed=1)
         done = False
         while not done:
             infos.append(info)
             images.append(env.last_image.copy())
-            if len(infos) == 1:  # the wheel-speed step (PID, rule-based) is recorded too
-                _, _, terminated, truncated, info = recorded.step_wheels(3.0, 3.0)
-            else:
-                _, _, terminated, truncated, info = recorded.step(int(rng.integers(env.action_space.n)))
+            wheels = (3.0, 3.0) if len(infos) == 1 else tuple(rng.uniform(2.5, 3.5, 2))
+            _, _, terminated, truncated, info = recorded.step(wheels)
             done = terminated or truncated
         infos.append(info)
         images.append(env.last_image.copy())
@@ -124,7 +127,7 @@ def test_consensus_recording_has_poses_and_laser_scans(tmp_path):
     env = ConsensusEnv(ConsensusConfig(max_steps=15))
     infos = []
     with Recorder(path) as recorder:
-        recorded = record(env, recorder)
+        recorded = record(env, recorder, "consensus")
         _, info = recorded.reset(seed=2)
         infos.append(info)
         while recorded.agents:
@@ -149,7 +152,7 @@ def test_warehouse_recording_draws_the_grid_and_the_path(tmp_path):
     path = tmp_path / "warehouse.mcap"
     env = WarehouseEnv(WarehouseConfig(max_steps=5, start=[13, 15]))
     with Recorder(path) as recorder:
-        recorded = record(env, recorder)
+        recorded = record(env, recorder, "warehouse")
         _, info = recorded.reset()
         cells = [info["cell"]]
         for action in (1, 1, 3, 3, 3):  # right and left along an aisle row
@@ -171,7 +174,7 @@ def test_episodes_follow_one_another_on_one_clock(tmp_path):
     path = tmp_path / "two.mcap"
     env = WarehouseEnv(WarehouseConfig(max_steps=3, start=[13, 15]))
     with Recorder(path, inline=True) as recorder:
-        recorded = record(env, recorder)
+        recorded = record(env, recorder, "warehouse")
         for _ in range(2):
             recorded.reset()
             for _ in range(3):

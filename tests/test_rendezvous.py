@@ -6,8 +6,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 
+from controllers.errors import ConfigError
 from marl.fuzzy import GaussianPartition, RolloutSynchroniser, TriangularPartition, fuzzy_q_iteration
-from robots.errors import ConfigError
 from robots.rendezvous import (
     RUN1_START,
     RendezvousConfig,
@@ -99,6 +99,19 @@ def test_arrival_docks_and_the_team_pays_for_waiting():
     assert reward == 0.0 and terminal
 
 
+class Act:
+    """A function of the observation with the controller call shape."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def act(self, obs, info=None):
+        return self.fn(obs)
+
+    def reset(self):
+        pass
+
+
 @pytest.fixture(scope="module")
 def run1_solution():
     """Fuzzy Q-iteration on the per-robot 4-dim problem with the seed's full Run 1 cores, gamma 0.96, xi 0.05."""
@@ -117,8 +130,8 @@ def test_fuzzy_q_iteration_brings_both_robots_to_the_origin(run1_solution):
     def interpolated(obs):
         return np.stack([res.interpolated_action(half, model.forces) for half in (obs[:4], obs[4:])])
 
-    env = RendezvousEnv()
-    out = run_episode(env, interpolated, forces=True)
+    env = RendezvousEnv(RendezvousConfig(action="force"))
+    out = run_episode(env, Act(interpolated))
     assert out["success"] and out["final_distance_max_m"] <= 0.1
     assert out["time_s"] <= 15.0 and out["arrival_time_difference_s"] <= 2.0
 
@@ -130,7 +143,7 @@ def test_fuzzy_q_iteration_brings_both_robots_to_the_origin(run1_solution):
     def synchronised(obs):
         return np.stack(sync([obs[:4], obs[4:]], active=~model.in_goal(obs.reshape(2, 4))))
 
-    together = run_episode(env, synchronised, forces=True)
+    together = run_episode(env, Act(synchronised))
     assert together["success"] and together["final_distance_max_m"] <= 0.1
     assert together["arrival_time_difference_s"] <= 0.4 + 1e-9
     assert together["time_s"] <= out["time_s"] + 0.4 + 1e-9
@@ -138,7 +151,7 @@ def test_fuzzy_q_iteration_brings_both_robots_to_the_origin(run1_solution):
     def greedy(obs):
         return np.array([res.greedy_action(obs[:4]), res.greedy_action(obs[4:])])
 
-    discrete = run_episode(env, greedy)
+    discrete = run_episode(RendezvousEnv(RendezvousConfig(action="index")), Act(greedy))
     assert discrete["success"] and discrete["final_distance_max_m"] <= 0.1
     # The model replays the env's path, docking included.
     path = discrete["path"]

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -16,12 +14,8 @@ from experiments.recording.reader import RecordingError
 SHORT_RING = ["protocol.override_s=5", "protocol.control_s=5", "protocol.window_s=2"]
 
 
-def run_cli(module: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, timeout=600)
-
-
 @pytest.fixture(scope="module")
-def ring_run(tmp_path_factory) -> Path:
+def ring_run(run_cli, tmp_path_factory) -> Path:
     """A short ring evaluation with record=true: its run dir."""
     folder = tmp_path_factory.mktemp("ring") / "run"
     result = run_cli("experiments.evaluate", "env=ring", *SHORT_RING, "record=true", f"hydra.run.dir={folder}")
@@ -41,14 +35,14 @@ def test_evaluate_record_writes_the_metadata(ring_run):
 
 def test_replay_rebuilds_the_ring_metrics_and_plots(ring_run, tmp_path):
     live = json.loads((ring_run / "metrics.json").read_text())
-    metrics, written = replay.replay(read_recording(ring_run / "episode.mcap"), tmp_path)
+    metrics, written, _ = replay.replay(read_recording(ring_run / "episode.mcap"), tmp_path)
     rebuilt = {k: v for k, v in metrics.items() if k in live}
     assert rebuilt == {k: live[k] for k in rebuilt} and len(rebuilt) >= 14  # exactly, every metric but sumocfg
     assert written == ["space_time.png", "velocity.png"]
     assert all((tmp_path / name).stat().st_size > 10_000 for name in written)
 
 
-def test_replay_cli_prints_the_metrics(ring_run, tmp_path):
+def test_replay_cli_prints_the_metrics(run_cli, ring_run, tmp_path):
     result = run_cli("experiments.replay", str(ring_run / "episode.mcap"), "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     assert "saturated_velocity" in result.stdout
@@ -56,25 +50,25 @@ def test_replay_cli_prints_the_metrics(ring_run, tmp_path):
     assert (tmp_path / "space_time.png").exists() and (tmp_path / "velocity.png").exists()
 
 
-def test_replay_of_a_robot_run_plots_its_trajectory(tmp_path):
+def test_replay_of_a_robot_run_plots_its_trajectory(run_cli, tmp_path):
     folder = tmp_path / "run"
     overrides = ["env=line_follower", "controller=pid", "episodes=1", "env.max_lap_s=2", "record=true"]
     result = run_cli("experiments.evaluate", *overrides, f"hydra.run.dir={folder}")
     assert result.returncode == 0, result.stderr
     live = json.loads((folder / "metrics.json").read_text())
-    metrics, written = replay.replay(read_recording(folder / "episode.mcap"), tmp_path / "replay")
+    metrics, written, _ = replay.replay(read_recording(folder / "episode.mcap"), tmp_path / "replay")
     assert written == ["trajectory.png"] and (tmp_path / "replay" / "trajectory.png").stat().st_size > 5_000
     assert metrics.keys() == live.keys() and replay.differences(metrics, live) == []  # scored again from /step
     assert metrics["mean_distance_to_line"] == live["mean_distance_to_line"]
 
 
-def test_replay_scores_the_highway_again(tmp_path):
+def test_replay_scores_the_highway_again(run_cli, tmp_path):
     folder = tmp_path / "run"
     overrides = ["env=highway", "controller=highway_rules", "episodes=2", "env.horizon_steps=60", "record=true"]
     result = run_cli("experiments.evaluate", *overrides, f"hydra.run.dir={folder}")
     assert result.returncode == 0, result.stderr
     live = json.loads((folder / "metrics.json").read_text())
-    metrics, written = replay.replay(read_recording(folder / "episode.mcap"), tmp_path / "replay")
+    metrics, written, _ = replay.replay(read_recording(folder / "episode.mcap"), tmp_path / "replay")
     assert metrics == live and metrics["episodes"] == 2  # run_highway_episode on the recorded steps
     assert written == ["space_time.png"] and (tmp_path / "replay" / "space_time.png").stat().st_size > 10_000
 
@@ -119,7 +113,7 @@ def test_a_bad_file_is_refused_in_one_line(small_recording, kind):
 
 
 @pytest.mark.parametrize("kind", ["truncated", "text"])
-def test_the_replay_cli_refuses_a_bad_file_without_a_traceback(small_recording, kind):
+def test_the_replay_cli_refuses_a_bad_file_without_a_traceback(run_cli, small_recording, kind):
     path = bad_files(small_recording)[kind]
     result = run_cli("experiments.replay", str(path))
     assert result.returncode == 2
@@ -130,13 +124,13 @@ def test_the_replay_cli_refuses_a_bad_file_without_a_traceback(small_recording, 
     assert expected in lines[0]
 
 
-def test_a_recording_without_steps_prints_the_live_metrics(tmp_path):
+def test_a_recording_without_steps_prints_the_live_metrics(run_cli, tmp_path):
     """The rendezvous' scoring builds its own env: its recording holds metadata and metrics only."""
     path = tmp_path / "episode.mcap"
     with Recorder(path, inline=True) as recorder:
         recorder.metadata("run", {"kind": "robots", "env": "rendezvous", "controller": "fuzzy_q", "seed": 0})
         recorder.write("/metrics", "tmarl.Metrics", recorder.time_ns(0.0), {"metrics": {"return": -3.5}})
-    assert replay.replay(read_recording(path), tmp_path) == ({"return": -3.5}, [])
+    assert replay.replay(read_recording(path), tmp_path) == ({"return": -3.5}, [], False)
     result = run_cli("experiments.replay", str(path))
     assert result.returncode == 0, result.stderr
     assert "return  -3.500" in result.stdout and "nothing to plot" in result.stdout

@@ -7,14 +7,13 @@ import pytest
 from gymnasium import spaces
 from omegaconf import OmegaConf
 
-from experiments import build, tasks
-from experiments.robot_eval import greedy_path, warehouse_metrics
-from experiments.schema import LineFollowerEnvSchema, WarehouseEnvSchema
+from controllers.errors import ConfigError
+from experiments import configs, tasks
+from experiments.tasks.line_follower import LineFollowerEnvSchema
+from experiments.tasks.warehouse import WarehouseEnvSchema, greedy_path, warehouse_metrics
 from marl import CollectorConfig, QTableConfig, make_learner
 from marl.q_table import StateIndex
 from robots.warehouse import free_cells, generate_layout, shortest_path_length
-from sumo_nets.errors import ConfigError
-from tests.test_cli import assert_refused_in_one_line, run_cli
 
 
 def q_learner(env_cfg, seed=0, **algo):
@@ -26,10 +25,10 @@ def test_q_learning_finds_the_bfs_shortest_path_from_every_free_cell(layout):
     text = None if layout == "default" else generate_layout(np.random.default_rng(7))
     env_cfg = WarehouseEnvSchema(map=text)
     learner = q_learner(env_cfg)
-    untrained = warehouse_metrics(build.make_env(env_cfg), learner.policy())
+    untrained = warehouse_metrics(tasks.make_env(env_cfg), learner.policy())
     learner.train(10**9)  # stops at the seed's 10,000 episodes
     assert learner.episodes_done == 10_000
-    env = build.make_env(env_cfg)
+    env = tasks.make_env(env_cfg)
     policy = learner.policy()
     for start in free_cells(env.grid):
         cells, _, at_goal = greedy_path(env, policy, start)
@@ -71,19 +70,19 @@ def test_state_index_flattens_multi_discrete():
 def test_bad_warehouse_map_is_refused_with_the_key():
     node = OmegaConf.structured(WarehouseEnvSchema(map="#G#\n#.#\n###", rows=3, cols=4))
     with pytest.raises(ConfigError) as error:
-        build.env_config(node)
+        configs.env_config(node)
     assert error.value.key == "env.map"
 
 
 @pytest.fixture(scope="module")
-def warehouse_run(tmp_path_factory):
+def warehouse_run(run_cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("warehouse") / "run"
     result = run_cli("experiments.train", "env=warehouse", "algo=q_table", "progress=false", f"hydra.run.dir={out}")
     assert result.returncode == 0, result.stderr
     return out
 
 
-def test_train_and_evaluate_q_table_through_the_cli(warehouse_run, tmp_path):
+def test_train_and_evaluate_q_table_through_the_cli(run_cli, warehouse_run, tmp_path):
     metrics = json.loads((warehouse_run / "metrics.json").read_text())
     assert metrics["algo"] == "q_table" and metrics["optimal_path_fraction"] == 1.0
     assert metrics["train_wall_s"] < 5.0
@@ -97,7 +96,7 @@ def test_train_and_evaluate_q_table_through_the_cli(warehouse_run, tmp_path):
     assert json.loads((tmp_path / "metrics.json").read_text())["optimal_path_fraction"] == 1.0
 
 
-def test_path_prints_the_route_and_a_robot_drives_it(warehouse_run, tmp_path):
+def test_path_prints_the_route_and_a_robot_drives_it(run_cli, warehouse_run, tmp_path):
     checkpoint = warehouse_run / "checkpoints" / "last.pt"
     result = run_cli("experiments.path", f"checkpoint={checkpoint}", "start=[13,15]", f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
@@ -111,7 +110,7 @@ def test_path_prints_the_route_and_a_robot_drives_it(warehouse_run, tmp_path):
     assert bad.returncode == 2 and bad.stderr.startswith("error: start: must be [row, col] of a free aisle cell")
 
 
-def test_dqn_trains_on_the_warehouse_unchanged(tmp_path):
+def test_dqn_trains_on_the_warehouse_unchanged(run_cli, tmp_path):
     result = run_cli(
         "experiments.train",
         "env=warehouse",
@@ -126,7 +125,7 @@ def test_dqn_trains_on_the_warehouse_unchanged(tmp_path):
     assert "optimal_path_fraction" in json.loads((tmp_path / "metrics.json").read_text())
 
 
-def test_pid_follows_the_circle_through_the_cli(tmp_path):
+def test_pid_follows_the_circle_through_the_cli(run_cli, tmp_path):
     result = run_cli(
         "experiments.evaluate", "env=line_follower", "controller=pid", "episodes=2", f"hydra.run.dir={tmp_path}"
     )
@@ -159,17 +158,17 @@ def test_q_table_trains_on_the_line_follower(tmp_path):
         ("experiments.train", ["env=consensus", "algo=shared_ppo", "env.num_obstacles=-1"], "error: env.num_obstacles"),
     ],
 )
-def test_bad_robot_config_is_one_line(module, overrides, start, tmp_path):
+def test_bad_robot_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
     assert_refused_in_one_line(module, overrides, start, tmp_path / "run")
 
 
-def test_warehouse_table_reports_the_optimal_fraction_and_wall_time(tmp_path):
+def test_warehouse_table_reports_the_optimal_fraction_and_wall_time(run_cli, tmp_path):
     result = run_cli(
         "experiments.table",
         "env=warehouse",
-        "warehouse.seeds=[0]",
-        "warehouse.generated_layouts=[3]",
-        "warehouse.check_every=500",
+        "study.seeds=[0]",
+        "study.generated_layouts=[3]",
+        "study.check_every=500",
         f"hydra.run.dir={tmp_path}",
     )
     assert result.returncode == 0, result.stderr
@@ -179,7 +178,7 @@ def test_warehouse_table_reports_the_optimal_fraction_and_wall_time(tmp_path):
     assert runs[0]["wall_s_to_full"] < 1.0 and (tmp_path / "optimal_fraction.png").exists()
 
 
-def test_multi_agent_learner_trains_on_consensus(tmp_path):
+def test_multi_agent_learner_trains_on_consensus(run_cli, tmp_path):
     result = run_cli(
         "experiments.train",
         "env=consensus",
@@ -198,7 +197,7 @@ def test_multi_agent_learner_trains_on_consensus(tmp_path):
 
 
 @pytest.mark.parametrize(("env", "expect"), [("rendezvous", "ms per iteration"), ("consensus", "steps/s")])
-def test_robot_benchmarks_report(env, expect, tmp_path):
+def test_robot_benchmarks_report(run_cli, env, expect, tmp_path):
     result = run_cli("experiments.bench", f"env={env}", "steps=300", f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
     assert expect in result.stdout and json.loads((tmp_path / "bench.json").read_text())

@@ -8,8 +8,8 @@ import numpy as np
 import pymunk
 import pytest
 
+from controllers.errors import ConfigError
 from robots.drive import EPUCK, PIONEER_P3DX, DifferentialDriveRobot, DriveParams, preset, wheel_to_body
-from robots.errors import ConfigError
 from robots.sensors import (
     EPUCK_SENSOR_ANGLES_DEG,
     ProximityConfig,

@@ -4,13 +4,11 @@ import json
 
 import pytest
 
-from tests.test_cli import run_cli
-
 pytestmark = pytest.mark.slow
 
 
 @pytest.mark.parametrize("algo", ["dqn", "ppo"])
-def test_cartpole_reaches_475(algo, tmp_path):
+def test_cartpole_reaches_475(run_cli, algo, tmp_path):
     # The tuned defaults (conf/tuned/cartpole_<algo>.yaml), scored greedily over 10 seeds.
     result = run_cli(
         "experiments.train",

@@ -4,22 +4,28 @@ import csv
 
 import pytest
 
-from tests.test_cli import run_cli
-
-SHORT = ["protocol.override_s=20", "protocol.control_s=10", "protocol.window_s=5", "eval_seeds=[0]"]
+SHORT = [
+    "study.protocol.override_s=20",
+    "study.protocol.control_s=10",
+    "study.protocol.window_s=5",
+    "study.eval_seeds=[0]",
+]
 KEEP = ("equilibrium", "idm", "vdn")
-DROP = [f"~rows.{row}" for row in ("follower_stopper", "pi_saturation", "ppo", "shared_ppo", "independent_ppo", "qmix")]
+DROP = [
+    f"~study.rows.{row}"
+    for row in ("follower_stopper", "pi_saturation", "ppo", "shared_ppo", "independent_ppo", "qmix")
+]
 
 
-def test_a_small_table_writes_results_plots_and_runs(tmp_path):
+def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     result = run_cli(
         "experiments.table",
         "table=quick",
         *DROP,
         *SHORT,
-        "train_seeds=[0,1]",
-        "rows.vdn.frames=300",
-        "rows.vdn.overrides=['algo.frames_per_batch=100','algo.init_random_frames=100','algo.batch_size=4','env.warmup_s=5']",
+        "study.train_seeds=[0,1]",
+        "study.rows.vdn.frames=300",
+        "study.rows.vdn.overrides=['algo.frames_per_batch=100','algo.init_random_frames=100','algo.batch_size=4','env.warmup_s=5']",
         f"hydra.run.dir={tmp_path}",
     )
     assert result.returncode == 0, result.stderr
@@ -32,22 +38,24 @@ def test_a_small_table_writes_results_plots_and_runs(tmp_path):
     for row in KEEP:
         assert (tmp_path / "rows" / row / "space_time.png").exists()
     assert (tmp_path / "runs" / "vdn" / "seed1" / "checkpoints" / "best.pt").exists()
-    again = run_cli("experiments.table", "table=quick", *DROP, *SHORT, "train_seeds=[0,1]", f"hydra.run.dir={tmp_path}")
+    again = run_cli(
+        "experiments.table", "table=quick", *DROP, *SHORT, "study.train_seeds=[0,1]", f"hydra.run.dir={tmp_path}"
+    )
     assert again.returncode == 0 and again.stdout.count("reusing") == 2  # finished runs are not trained again
 
 
 @pytest.mark.parametrize(
     ("overrides", "start"),
     [
-        (["rows.vdn.frames=0"], "error: rows.vdn.frames: must be >= 1"),
-        (["rows.vdn.name=nope"], "error: rows.vdn.name: must be a learner"),
-        (["rows.vdn.overrides=['algo.lr=-1']"], "error: algo.lr: must be > 0"),
-        (["rows.idm.kind=magic"], "error: rows.idm.kind: must be one of equilibrium, controller, learner"),
-        (["checkpoint=first"], "error: checkpoint: must be one of best, last"),
-        (["train_seeds=[]"], "error: train_seeds: needs seeds >= 0"),
+        (["study.rows.vdn.frames=0"], "error: study.rows.vdn.frames: must be >= 1"),
+        (["study.rows.vdn.name=nope"], "error: study.rows.vdn.name: must be a learner"),
+        (["study.rows.vdn.overrides=['algo.lr=-1']"], "error: algo.lr: must be > 0"),
+        (["study.rows.idm.kind=magic"], "error: study.rows.idm.kind: must be one of equilibrium, controller, learner"),
+        (["study.checkpoint=first"], "error: study.checkpoint: must be one of best, last"),
+        (["study.train_seeds=[]"], "error: study.train_seeds: needs seeds >= 0"),
     ],
 )
-def test_bad_table_config_gets_one_line(overrides, start, tmp_path):
+def test_bad_table_config_gets_one_line(run_cli, overrides, start, tmp_path):
     result = run_cli("experiments.table", *overrides, f"hydra.run.dir={tmp_path}")
     assert result.returncode == 2 and result.stderr.strip().startswith(start), result.stderr
     assert "Traceback" not in result.stderr

@@ -6,18 +6,17 @@ import json
 from pathlib import Path
 
 import pytest
-from omegaconf import OmegaConf
 
-from experiments import subprocess_train, table_consensus
-from experiments.schema import ConsensusEnvSchema, ConsensusTableSchema
-from tests.test_cli import run_cli
+from experiments import subprocess_train
+from experiments.studies import consensus as table_consensus
+from experiments.tasks.consensus import ConsensusEnvSchema
 
 # env.max_steps=1000 (100 s; the protocol needs about 50 s here) keeps the untrained learner's episodes short.
-TINY = ["consensus.layouts=2", "consensus.avoidance_episodes=30", "consensus.learner_frames=400", "env.max_steps=1000"]
+TINY = ["study.layouts=2", "study.avoidance_episodes=30", "study.learner_frames=400", "env.max_steps=1000"]
 ROWS = ("seed's protocol + learnt avoidance table (commit_side)", "seed-pure protocol (commit_side=False)")
 
 
-def test_tiny_table_writes_results_and_plots(tmp_path: Path) -> None:
+def test_tiny_table_writes_results_and_plots(run_cli, tmp_path: Path) -> None:
     result = run_cli("experiments.table", "env=consensus", *TINY, f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "results.md").read_text()
@@ -44,14 +43,14 @@ def test_tiny_table_writes_results_and_plots(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("override", "key"),
     [
-        ("consensus.layouts=0", "consensus.layouts"),
-        ("consensus.avoidance_episodes=0", "consensus.avoidance_episodes"),
-        ("consensus.learner=dqn", "consensus.learner"),
-        ("consensus.learner_frames=0", "consensus.learner_frames"),
-        ("consensus.seed=-1", "consensus.seed"),
+        ("study.layouts=0", "study.layouts"),
+        ("study.avoidance_episodes=0", "study.avoidance_episodes"),
+        ("study.learner=dqn", "study.learner"),
+        ("study.learner_frames=0", "study.learner_frames"),
+        ("study.seed=-1", "study.seed"),
     ],
 )
-def test_bad_value_is_one_line_naming_the_key(override: str, key: str, tmp_path: Path) -> None:
+def test_bad_value_is_one_line_naming_the_key(run_cli, override: str, key: str, tmp_path: Path) -> None:
     result = run_cli("experiments.table", "env=consensus", override, f"hydra.run.dir={tmp_path / 'run'}")
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
@@ -64,7 +63,7 @@ def test_a_failed_training_run_leaves_the_row_not_trained(tmp_path: Path, monkey
         raise RuntimeError(f"training {label} failed (exit 2): error: env: no")
 
     monkeypatch.setattr(subprocess_train, "train", fail)
-    cfg = OmegaConf.structured(ConsensusTableSchema(layouts=1, learner="vdn"))
+    cfg = table_consensus.ConsensusStudySchema(layouts=1, learner="vdn")
     row = table_consensus.learner_row(cfg, ConsensusEnvSchema(), tmp_path, print)
     assert row["status"] == "not trained: training vdn failed (exit 2): error: env: no"
     assert table_consensus.table_line(row).startswith("| vdn, end to end (200,000 frames) | not trained: training vdn")

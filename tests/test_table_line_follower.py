@@ -4,10 +4,9 @@ import json
 
 import pytest
 
-from experiments.table_line_follower import converge_episode
-from tests.test_cli import run_cli
+from experiments.studies.line_follower import converge_episode
 
-TINY = ["line_follower.train_episodes=3", "line_follower.eval_episodes=1", "line_follower.seeds=[0]"]
+TINY = ["study.train_episodes=3", "study.eval_episodes=1", "study.seeds=[0]"]
 
 
 def test_converge_episode_is_the_first_of_a_run_of_laps():
@@ -16,7 +15,7 @@ def test_converge_episode_is_the_first_of_a_run_of_laps():
     assert converge_episode([True, False, True], 2) is None
 
 
-def test_tiny_tables_write_results_and_plots(tmp_path):
+def test_tiny_tables_write_results_and_plots(run_cli, tmp_path):
     result = run_cli("experiments.table", "env=line_follower", *TINY, f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "results.md").read_text()
@@ -44,13 +43,13 @@ def test_tiny_tables_write_results_and_plots(tmp_path):
 @pytest.mark.parametrize(
     ("override", "key"),
     [
-        ("line_follower.eval_episodes=0", "line_follower.eval_episodes"),
-        ("line_follower.train_episodes=0", "line_follower.train_episodes"),
-        ("line_follower.seeds=[]", "line_follower.seeds"),
-        ("line_follower.converge_run=0", "line_follower.converge_run"),
+        ("study.eval_episodes=0", "study.eval_episodes"),
+        ("study.train_episodes=0", "study.train_episodes"),
+        ("study.seeds=[]", "study.seeds"),
+        ("study.converge_run=0", "study.converge_run"),
     ],
 )
-def test_bad_value_is_one_line_naming_the_key(override, key, tmp_path):
+def test_bad_value_is_one_line_naming_the_key(run_cli, override, key, tmp_path):
     result = run_cli("experiments.table", "env=line_follower", override, f"hydra.run.dir={tmp_path / 'run'}")
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()

@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.table_rendezvous import COLUMNS, contraction_bound, draw_starts, summarise
+from experiments.studies.rendezvous import COLUMNS, contraction_bound, draw_starts, summarise
 from robots.rendezvous import RendezvousConfig
-from tests.test_cli import run_cli
 
 ROWS = (
     "| fuzzy Q-iteration, triangular, γ 0.96 | interpolated |",
@@ -51,8 +50,8 @@ def test_summary_gap_counts_only_episodes_where_both_arrived():
     assert summarise([]) is None
 
 
-def test_table_writes_rows_beside_the_seed_and_both_plots(tmp_path: Path):
-    result = run_cli("experiments.table", "env=rendezvous", "rendezvous.random_starts=2", f"hydra.run.dir={tmp_path}")
+def test_table_writes_rows_beside_the_seed_and_both_plots(run_cli, tmp_path: Path):
+    result = run_cli("experiments.table", "env=rendezvous", "study.random_starts=2", f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "results.md").read_text()
     assert "| " + " | ".join(COLUMNS) + " |" in text
@@ -71,11 +70,11 @@ def test_table_writes_rows_beside_the_seed_and_both_plots(tmp_path: Path):
 
 
 @pytest.mark.parametrize("key", ["random_starts", "seed"])
-def test_negative_value_is_one_line_naming_the_key(key: str, tmp_path: Path):
+def test_negative_value_is_one_line_naming_the_key(run_cli, key: str, tmp_path: Path):
     run_dir = tmp_path / "run"
-    result = run_cli("experiments.table", "env=rendezvous", f"rendezvous.{key}=-1", f"hydra.run.dir={run_dir}")
+    result = run_cli("experiments.table", "env=rendezvous", f"study.{key}=-1", f"hydra.run.dir={run_dir}")
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: rendezvous.{key}"), result.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"error: study.{key}"), result.stderr
     assert "Traceback" not in result.stderr + result.stdout
     assert not run_dir.exists()

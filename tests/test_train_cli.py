@@ -8,13 +8,11 @@ import time
 
 import pytest
 
-from tests.test_cli import run_cli
-
 CARTPOLE_PPO = ["env=cartpole", "algo=ppo", "algo.frames_per_batch=200", "algo.minibatch_size=100", "progress=false"]
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def trained(run_cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("train") / "run"
     result = run_cli(
         "experiments.train",
@@ -41,7 +39,7 @@ def test_train_writes_logs_curve_checkpoints_and_metrics(trained):
     assert "algo" in (trained / ".hydra" / "config.yaml").read_text()
 
 
-def test_evaluate_scores_a_checkpoint_like_a_controller(trained, tmp_path):
+def test_evaluate_scores_a_checkpoint_like_a_controller(run_cli, trained, tmp_path):
     result = run_cli(
         "experiments.evaluate",
         "env=cartpole",
@@ -53,7 +51,7 @@ def test_evaluate_scores_a_checkpoint_like_a_controller(trained, tmp_path):
     assert json.loads((tmp_path / "metrics.json").read_text())["episodes"] == 2
 
 
-def test_checkpoint_for_another_env_is_refused_in_one_line(trained, tmp_path):
+def test_checkpoint_for_another_env_is_refused_in_one_line(run_cli, trained, tmp_path):
     result = run_cli(
         "experiments.evaluate",
         "env=ring",
@@ -61,11 +59,20 @@ def test_checkpoint_for_another_env_is_refused_in_one_line(trained, tmp_path):
         f"hydra.run.dir={tmp_path / 'x'}",
     )
     assert result.returncode == 2
-    assert result.stderr.strip().startswith("error: checkpoint: trained on env=cartpole")
+    assert result.stderr.strip().startswith("error: env: the checkpoint was trained on env=cartpole (got env=ring)")
     assert len(result.stderr.strip().splitlines()) == 1
 
 
-def test_resume_continues_the_frame_counter(trained, tmp_path):
+def test_a_checkpoint_needs_no_env_overrides_and_refuses_those_that_change_its_spaces(run_cli, trained, tmp_path):
+    """The checkpoint brings its env: evaluate needs only checkpoint=; env.* changing the spaces is refused."""
+    checkpoint = f"checkpoint={trained}/checkpoints/last.pt"
+    result = run_cli("experiments.evaluate", checkpoint, "episodes=1", f"hydra.run.dir={tmp_path / 'ok'}")
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "ok" / "metrics.json").read_text())["env"] == "cartpole"
+    assert "name: cartpole" in (tmp_path / "ok" / "env_config.yaml").read_text()
+
+
+def test_resume_continues_the_frame_counter(run_cli, trained, tmp_path):
     result = run_cli(
         "experiments.train",
         *CARTPOLE_PPO,
@@ -84,7 +91,7 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
     ("overrides", "start"),
     [
         (["algo=nope"], "error: algo=nope: unknown option; choose from double_dqn, dqn, dueling_dqn, fuzzy_q"),
-        (["algo=vdn", "env=ring"], "error: env: algo=vdn trains several agents: use env=ring_multi"),
+        (["algo=vdn", "env=ring"], "error: env: algo=vdn trains several agents: use env=consensus, env=highway_multi"),
         (["algo=ppo", "env=ring_multi"], "error: algo: env=ring_multi has several agents: use algo=shared_ppo"),
         (["algo=qmix", "env=ring_multi", "env.action=continuous"], "error: env.action: algo=qmix needs discrete"),
         (["algo=qmix", "env=ring_multi", "env.discrete_levels=1"], "error: env.discrete_levels: must be >= 2"),
@@ -103,14 +110,14 @@ def test_resume_continues_the_frame_counter(trained, tmp_path):
         (["collector.workers=0"], "error: collector.workers: must be >= 1"),
     ],
 )
-def test_bad_training_overrides_get_one_line(overrides, start, tmp_path):
+def test_bad_training_overrides_get_one_line(run_cli, overrides, start, tmp_path):
     result = run_cli("experiments.train", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
     assert result.returncode == 2
     assert result.stderr.strip().startswith(start), result.stderr
     assert "Traceback" not in result.stderr
 
 
-def test_multirun_sweeps_algorithms(tmp_path):
+def test_multirun_sweeps_algorithms(run_cli, tmp_path):
     result = run_cli(
         "experiments.train",
         "-m",
@@ -140,7 +147,7 @@ def test_ctrl_c_saves_a_checkpoint_before_exiting(tmp_path):
     assert "interrupted at" in out and (tmp_path / "checkpoints" / "last.pt").exists()
 
 
-def test_ray_backend_with_a_local_two_worker_cluster(tmp_path):
+def test_ray_backend_with_a_local_two_worker_cluster(run_cli, tmp_path):
     pytest.importorskip("ray")
     result = run_cli(
         "experiments.train",
@@ -156,7 +163,7 @@ def test_ray_backend_with_a_local_two_worker_cluster(tmp_path):
 
 
 @pytest.mark.parametrize("algo", ["shared_ppo", "qmix"])
-def test_multi_agent_training_and_evaluation_through_the_cli(algo, tmp_path):
+def test_multi_agent_training_and_evaluation_through_the_cli(run_cli, algo, tmp_path):
     small = {
         "shared_ppo": ["algo.frames_per_batch=200", "algo.minibatch_size=100", "algo.epochs=1"],
         "qmix": ["algo.frames_per_batch=200", "algo.init_random_frames=200", "algo.batch_size=4", "algo.seq_len=5"],
@@ -197,3 +204,42 @@ def test_multi_agent_training_and_evaluation_through_the_cli(algo, tmp_path):
     assert result.returncode == 0, result.stderr
     evaluated = json.loads((tmp_path / "eval" / "metrics.json").read_text())
     assert evaluated["num_avs"] == 3 and evaluated["controller"].startswith(algo)
+
+
+def test_a_vdn_checkpoint_is_evaluated_with_no_env_overrides(run_cli, assert_refused_in_one_line, tmp_path):
+    """The tuned VDN trains on env.action=discrete env.discrete_levels=3; the checkpoint brings that along."""
+    run = tmp_path / "vdn"
+    short = ["protocol.override_s=5", "protocol.control_s=5", "protocol.window_s=2"]
+    trained = run_cli(
+        "experiments.train",
+        "env=ring_multi",
+        "algo=vdn",
+        "frames=200",
+        "algo.frames_per_batch=100",
+        "algo.init_random_frames=100",
+        "algo.batch_size=4",
+        "env.warmup_s=2",
+        "collector.workers=1",
+        "eval_every=1000",
+        "eval_seeds=[0]",
+        "final_eval_seeds=[0]",
+        *short,
+        "progress=false",
+        f"hydra.run.dir={run}",
+    )
+    assert trained.returncode == 0, trained.stderr
+    checkpoint = f"checkpoint={run}/checkpoints/last.pt"
+    scored = run_cli("experiments.evaluate", checkpoint, *short, f"hydra.run.dir={tmp_path / 'eval'}")
+    assert scored.returncode == 0, scored.stderr
+    metrics = json.loads((tmp_path / "eval" / "metrics.json").read_text())
+    assert metrics["env"] == "ring_multi" and metrics["num_avs"] == 3 and metrics["controller"].startswith("vdn")
+    longer = run_cli("experiments.evaluate", checkpoint, "env.length=250", *short, f"hydra.run.dir={tmp_path / 'l'}")
+    assert longer.returncode == 0, longer.stderr
+    assert json.loads((tmp_path / "l" / "metrics.json").read_text())["length"] == 250.0
+    assert_refused_in_one_line(
+        "experiments.evaluate",
+        [checkpoint, "env.discrete_levels=2"],
+        "error: env.discrete_levels: changes what the checkpoint's policy sees or does: trained on env=ring_multi "
+        "(3 discrete actions",
+        tmp_path / "refused",
+    )

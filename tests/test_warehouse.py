@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.warehouse import (
     AISLE,
     DEFAULT_MAP,

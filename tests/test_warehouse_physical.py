@@ -8,8 +8,8 @@ import time
 import numpy as np
 import pytest
 
+from controllers.errors import ConfigError
 from robots.drive import EPUCK
-from robots.errors import ConfigError
 from robots.warehouse import (
     SHELF,
     FollowerConfig,

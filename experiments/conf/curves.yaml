@@ -12,6 +12,8 @@ frames: 100000
 parallel: 2
 overrides: [collector.workers=1]
 smooth_episodes: 10
+expected_order: [dueling_dqn, double_dqn, dqn]   # the thesis' result on medium traffic
+expected_order_source: The thesis'
 eval_seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 
 hydra:

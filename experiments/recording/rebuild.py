@@ -1,30 +1,37 @@
-"""What a recording alone rebuilds: the trajectories the live run plotted, and its metrics.
+"""What a recording alone rebuilds, for every task: the recorded steps as an env, the robots' paths.
 
-The ring's ``/vehicles`` messages hold every SUMO step's positions, speeds and accelerations at
-full precision, so ``ring_metrics`` on the rebuilt ``Trajectory`` gives the live run's numbers.
-The highway and the line follower are scored by their own scoring code, on the recorded steps
-played back (``playback.py``). The other robot tasks are scored from env state a step's info
-does not hold: for them the live run's metrics (``/metrics``) are what the recording has.
+A task's ``replay`` (in its task module) uses these: the traffic tasks rebuild their trajectories
+from ``/vehicles``, tasks scored from their steps score the recorded steps again through
+``playback``, and the others show the live run's metrics (``/metrics``) beside the robots' paths.
 """
 
 from __future__ import annotations
 
 from collections import defaultdict
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from experiments.plots import plt
+from experiments.recording.playback import PlaybackEnv, PlaybackParallelEnv, episodes
+from experiments.recording.reader import Recording, RecordingError
 
-from controllers import IDMParams  # noqa: E402
-from experiments.highway_eval import HighwayTrajectory, mean_highway_metrics, run_highway_episode  # noqa: E402
-from experiments.protocol import Trajectory, ring_metrics  # noqa: E402
-from experiments.recording.playback import PlaybackEnv, PlaybackParallelEnv, Replayer, episodes  # noqa: E402
-from experiments.recording.reader import Recording, RecordingError  # noqa: E402
+
+def live_metrics(recording: Recording) -> dict[str, Any]:
+    """The metrics the live run wrote on ``/metrics`` ({} when the recording has none)."""
+    return (recording.topic("/metrics") or [{"metrics": {}}])[-1]["metrics"]
+
+
+def header(recording: Recording) -> dict[str, Any]:
+    """The live run's env, controller and seed, to head the rebuilt metrics."""
+    live = live_metrics(recording)
+    return {k: live[k] for k in ("env", "controller", "seed") if k in live}
+
+
+def label(recording: Recording) -> str:
+    run = recording.meta("run")
+    return f"{run.get('env')}, {run.get('controller')}, seed {run.get('seed')}"
 
 
 def _last_episode(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -33,35 +40,11 @@ def _last_episode(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def vehicles(recording: Recording) -> list[dict[str, Any]]:
+    """The last episode's ``/vehicles`` messages."""
     messages = recording.topic("/vehicles")
     if not messages:
         raise RecordingError(f"{recording.path}: no /vehicles messages to rebuild a traffic run from")
     return _last_episode(messages)
-
-
-def ring_trajectory(recording: Recording) -> Trajectory:
-    """The last episode's trajectory, warm-up included, as ``experiments.protocol.run_episode`` made it."""
-    steps = vehicles(recording)
-    run = recording.meta("run")
-    trajectory = Trajectory(float(run["step_length"]), float(steps[0]["length"]), np.asarray(steps[0]["is_av"]))
-    for m in steps:
-        trajectory.times.append(m["time"])
-        trajectory.positions.append(np.asarray(m["position"]))
-        trajectory.speeds.append(np.asarray(m["speed"]))
-        trajectory.accels.append(np.asarray(m["accel"]))
-        trajectory.collisions.append(m["collisions"])
-        trajectory.controlled.append(m["controlled"])
-    return trajectory
-
-
-def ring_episode_metrics(recording: Recording, trajectory: Trajectory) -> dict[str, Any]:
-    """``ring_metrics`` and the episode's return (as ``experiments.tasks.ring_episode``), from the recording."""
-    run = recording.meta("run")
-    from experiments.tasks import episode_return  # the live run's formula (tasks imports torch: only here)
-
-    metrics = ring_metrics(trajectory, float(run["window_s"]), IDMParams(**run["idm"]), float(run["vehicle_length"]))
-    metrics["return"] = episode_return(trajectory, SimpleNamespace(accel_penalty=float(run["accel_penalty"])))
-    return metrics
 
 
 def playback(recording: Recording, multi: bool, extra: list[list[dict[str, Any]]] | None = None, **attrs: Any) -> Any:
@@ -70,38 +53,6 @@ def playback(recording: Recording, multi: bool, extra: list[list[dict[str, Any]]
     if not recorded:
         raise RecordingError(f"{recording.path}: no /step messages to score the run from")
     return (PlaybackParallelEnv if multi else PlaybackEnv)(recorded, extra, **attrs)
-
-
-def highway_metrics(recording: Recording) -> tuple[dict[str, Any], HighwayTrajectory]:
-    """``run_highway_episode`` over the recorded episodes: the run's metrics and its last trajectory."""
-    run = recording.meta("run")
-    extra: list[list[dict[str, Any]]] = [[] for _ in episodes(recording.topic("/step"))]
-    for m in recording.topic("/vehicles"):  # one per /step message: the info's shared vehicle arrays
-        extra[m["episode"]].append(
-            {
-                "time": m["time"],
-                "vehicle_ids": m["id"],
-                "vehicle_x": np.asarray(m["position"], dtype=float),
-                "vehicle_lane": np.asarray(m["lane"], dtype=int),
-                "vehicle_speed": np.asarray(m["speed"], dtype=float),
-                "vehicle_is_agent": np.asarray(m["is_av"], dtype=bool),
-            }
-        )
-    task = SimpleNamespace(cfg=SimpleNamespace(step_length=float(run["step_length"])))
-    env = playback(recording, run["env"] == "highway_multi", extra, task=task)
-    runs, trajectory = [], None
-    for _ in range(len(extra)):
-        metrics, trajectory = run_highway_episode(env, Replayer(), 0)
-        runs.append(metrics)
-    return {"backend": run["backend"], "traffic": run["traffic"], **mean_highway_metrics(runs)}, trajectory
-
-
-def line_follower_metrics(recording: Recording) -> dict[str, Any]:
-    """``robot_eval.line_follower_metrics`` over the recorded episodes."""
-    from experiments.robot_eval import line_follower_metrics as score
-
-    env = playback(recording, multi=False)
-    return score(env, Replayer(), list(range(len(env._episodes))))
 
 
 def robot_tracks(recording: Recording) -> dict[int, dict[str, np.ndarray]]:

@@ -78,26 +78,3 @@ def finish(recorder: Recorder, metrics: dict[str, Any]) -> int:
     recorder.write("/metrics", "tmarl.Metrics", recorder.time_ns(0.0), {"metrics": jsonable(metrics)})
     recorder.close()
     return recorder.episode + 1
-
-
-def describe(env_cfg: Any, protocol: Any, label: str, seed: int) -> dict[str, Any]:
-    """The ``run`` metadata: what the recording is of, and what replay needs besides the messages."""
-    from experiments import build  # the config layer; imported here so reading a recording never needs it
-
-    run: dict[str, Any] = {"env": env_cfg.name, "controller": label, "seed": seed}
-    if build.is_ring(env_cfg):
-        idm = build.env_idm_params(env_cfg)
-        run |= {
-            "kind": "ring",
-            "step_length": env_cfg.step_length,
-            "window_s": protocol.window_s,
-            "idm": {k: getattr(idm, k) for k in ("v0", "s0", "time_headway", "accel", "decel", "delta")},
-            "vehicle_length": env_cfg.human.length,
-            "accel_penalty": env_cfg.accel_penalty,
-        }
-    elif build.is_highway(env_cfg):
-        run |= {"kind": "highway", "step_length": env_cfg.step_length, "backend": env_cfg.backend}
-        run["traffic"] = env_cfg.traffic
-    else:
-        run["kind"] = "robots"
-    return run

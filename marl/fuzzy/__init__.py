@@ -5,7 +5,6 @@
 - ``wolf_phc``: WoLF policy hill-climbing (Bowling & Veloso) over the same fuzzy features.
 - ``grid_q``: crisp grid Q-iteration and Q-learning, and the seed's one-cell-move grid world.
 - ``coordination``: a rollout synchroniser that makes independent minimum-time agents arrive together.
-- ``compare``: timings and rollout metrics of fuzzy against grid Q-iteration.
 
 Every algorithm takes the model as ``transition(states (B, d), actions (B,)) -> (next, reward, terminal)``.
 """

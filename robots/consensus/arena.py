@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from controllers.errors import ConfigError
 from robots.drive import EPUCK, DifferentialDriveRobot, DriveParams
-from robots.errors import ConfigError
 from robots.sensors import EPUCK_PROXIMITY, ProximityConfig, ProximitySensors
 from robots.world import World, WorldConfig
 

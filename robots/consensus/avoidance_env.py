@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from controllers.errors import ConfigError
 from robots.consensus.arena import Arena, ArenaConfig, build_arena
 from robots.consensus.turns import (
     LEVELS,
@@ -37,7 +38,6 @@ from robots.consensus.turns import (
     threshold_holds,
 )
 from robots.drive import DifferentialDriveRobot
-from robots.errors import ConfigError
 from robots.sensors import discretise_proximity
 
 _MAX_PLACEMENT_TRIES = 500

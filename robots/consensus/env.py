@@ -15,9 +15,10 @@ Observation per agent, a float32 vector of 16 (lengths divided by the arena ``si
 
 ``state()`` is every agent's observation concatenated in agent order.
 
-Actions, ``Discrete(6)``, held for one step: 0 forward at full speed, 1 arc left (left wheel at
-half speed), 2 arc right, 3 spin left and 4 spin right (wheels at ±``spin_fraction`` of full
-speed), 5 stop. ``step_wheels`` takes wheel speeds (rad/s) per agent instead, for controllers
+Actions come in two variants (``action``). ``move`` (the default), ``Discrete(6)``, held for one
+step: 0 forward at full speed, 1 arc left (left wheel at half speed), 2 arc right, 3 spin left
+and 4 spin right (wheels at ±``spin_fraction`` of full speed), 5 stop. ``wheels``, a ``Box`` of
+(left, right) wheel speeds in rad/s per agent, clipped to the robot's limit, for controllers
 such as ``ConsensusProtocol``.
 
 Team reward, the same for every agent, per step: −``step_penalty``; plus ``progress_weight``
@@ -44,13 +45,14 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from controllers.errors import ConfigError
 from robots.consensus.arena import Arena, ArenaConfig, build_arena
 from robots.consensus.turns import NUM_SENSORS
-from robots.errors import ConfigError
 from robots.sensors import discretise_proximity
 
 OBS_SIZE = NUM_SENSORS + 8
 NUM_MOVES = 6
+ACTIONS = ("move", "wheels")
 
 
 @dataclass(frozen=True)
@@ -67,8 +69,11 @@ class ConsensusConfig:
     progress_weight: float = 1.0
     collision_penalty: float = 1.0
     success_bonus: float = 10.0
+    action: str = "move"  # move: the six discrete moves; wheels: (left, right) wheel speeds per agent, rad/s
 
     def __post_init__(self) -> None:
+        if self.action not in ACTIONS:
+            raise ConfigError("action", f"must be one of {', '.join(ACTIONS)} (got {self.action!r})")
         for key in ("control_dt", "meet_distance", "goal_radius"):
             value = getattr(self, key)
             if not (isinstance(value, int | float) and value > 0 and math.isfinite(value)):
@@ -104,7 +109,12 @@ class ConsensusEnv(ParallelEnv):
         high = np.array([1.05] * NUM_SENSORS + [1.0] * 8, dtype=np.float32)
         low = np.array([0.0] * NUM_SENSORS + [0.0, 0.0] + [-1.0] * 6, dtype=np.float32)
         self._obs_space = spaces.Box(low, high, dtype=np.float32)
-        self._act_space = spaces.Discrete(NUM_MOVES)
+        limit = c.arena.robot.max_wheel_speed
+        self._act_space = (
+            spaces.Box(-limit, limit, shape=(2,), dtype=np.float32)
+            if c.action == "wheels"
+            else spaces.Discrete(NUM_MOVES)
+        )
         self.state_space = spaces.Box(np.tile(low, n), np.tile(high, n), dtype=np.float32)
         self._pairs = np.triu_indices(n, k=1)
         self.arena: Arena | None = None
@@ -146,7 +156,9 @@ class ConsensusEnv(ParallelEnv):
     # -- stepping ---------------------------------------------------------------------------
 
     def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        """One ``control_dt`` step with a discrete move per agent (see the module docstring)."""
+        """One ``control_dt`` step: a discrete move, or (``action="wheels"``) wheel speeds, per agent."""
+        if self.config.action == "wheels":
+            return self._step_wheels(actions)
         self._require_actions(actions)
         full = self.config.arena.robot.max_wheel_speed
         spin = self.config.spin_fraction * full
@@ -160,14 +172,18 @@ class ConsensusEnv(ParallelEnv):
             wheels[agent] = table[int(a)]
         return self._advance(wheels)
 
-    def step_wheels(self, wheels: Mapping[str, tuple[float, float]]) -> tuple[dict, dict, dict, dict, dict]:
+    def _step_wheels(self, wheels: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """One step with (left, right) wheel speeds in rad/s per agent (clipped to the robot's limit)."""
         self._require_actions(wheels)
+        pairs = {}
         for agent in self.agents:
-            pair = wheels[agent]
-            if len(pair) != 2 or not all(math.isfinite(float(v)) for v in pair):
-                raise ValueError(f"wheels[{agent!r}]: must be a finite (left, right) pair in rad/s, got {pair!r}")
-        return self._advance({a: (float(wheels[a][0]), float(wheels[a][1])) for a in self.agents})
+            pair = np.asarray(wheels[agent], dtype=float)
+            if pair.shape != (2,) or not np.all(np.isfinite(pair)):
+                raise ValueError(
+                    f"actions[{agent!r}]: must be a finite (left, right) pair in rad/s, got {wheels[agent]!r}"
+                )
+            pairs[agent] = (float(pair[0]), float(pair[1]))
+        return self._advance(pairs)
 
     def _require_actions(self, actions: Mapping[str, Any]) -> None:
         if not self.agents:
@@ -309,16 +325,13 @@ class ConsensusEnv(ParallelEnv):
         self.arena = None
 
 
-WheelController = Callable[[Mapping[str, Mapping[str, Any]]], Mapping[str, tuple[float, float]]]
-
-
 StepFn = Callable[[dict, dict], tuple[dict, dict, dict, dict, dict]]
 
 
 def run_team_episode(
     env: ConsensusEnv, step: StepFn, seed: int | None = None, watch: Callable[[ConsensusEnv], None] | None = None
 ) -> dict[str, Any]:
-    """Run one episode, ``step(obs, infos)`` advancing ``env`` (by ``env.step`` or ``env.step_wheels``).
+    """Run one episode, ``step(obs, infos)`` advancing ``env`` (by ``env.step``, watched or adapted).
 
     ``watch(env)`` is called before every step. Returns ``success``, ``collisions`` (contact
     begins, all robots), ``time_to_destination`` (s at success, else None), ``consensus_time`` (s
@@ -351,13 +364,8 @@ def run_team_episode(
 
 
 def run_protocol_episode(
-    env: ConsensusEnv,
-    protocol: WheelController,
-    seed: int | None = None,
-    watch: Callable[[ConsensusEnv], None] | None = None,
+    env: ConsensusEnv, protocol: Any, seed: int | None = None, watch: Callable[[ConsensusEnv], None] | None = None
 ) -> dict[str, Any]:
-    """``run_team_episode`` with a wheel-speed controller (``protocol(infos) -> {agent: (left, right)}``)."""
-    reset = getattr(protocol, "reset", None)
-    if callable(reset):
-        reset()
-    return run_team_episode(env, lambda obs, infos: env.step_wheels(protocol(infos)), seed, watch)
+    """``run_team_episode`` under a policy with the controller call shape (``act(obs, infos)``, ``reset()``)."""
+    protocol.reset()
+    return run_team_episode(env, lambda obs, infos: env.step(protocol.act(obs, infos)), seed, watch)

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from controllers.errors import ConfigError
 from robots.consensus.turns import (
     NUM_ACTIONS,
     NUM_STATES,
@@ -45,7 +46,6 @@ from robots.consensus.turns import (
     threshold_holds,
 )
 from robots.drive import EPUCK, DriveParams
-from robots.errors import ConfigError
 
 Policy = Callable[[np.ndarray], int]
 
@@ -76,7 +76,8 @@ def _check_table(table: np.ndarray | Policy) -> np.ndarray | Policy:
 
 
 class ConsensusProtocol:
-    """The controller; ``protocol(infos)`` returns ``{agent: (left, right)}`` wheel speeds in rad/s.
+    """The controller; ``act(obs, infos)`` returns ``{agent: (left, right)}`` wheel speeds in rad/s, for a
+    ``ConsensusEnv`` with ``action="wheels"``; it reads only the infos.
 
     ``q_table`` is a (4⁸, 6) array (rows as ``turns.state_index``, columns as
     ``turns.TURN_DEGREES``) or a policy mapping the eight level indices to a turn index, shared
@@ -173,7 +174,7 @@ class ConsensusProtocol:
 
     # -- control ----------------------------------------------------------------------------
 
-    def __call__(self, infos: Mapping[str, Mapping[str, Any]]) -> dict[str, tuple[float, float]]:
+    def act(self, obs: Any, infos: Mapping[str, Mapping[str, Any]]) -> dict[str, tuple[float, float]]:
         agents = list(infos)
         pos = {a: np.asarray(infos[a]["gps"], dtype=float) for a in agents}
         for a in agents:

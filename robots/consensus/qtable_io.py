@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.errors import ConfigError
 from robots.consensus.turns import NUM_ACTIONS, NUM_STATES, TURN_DEGREES
-from robots.errors import ConfigError
 
 DEFAULT_SHAPE = (NUM_STATES, NUM_ACTIONS)
 

@@ -25,8 +25,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from controllers.errors import ConfigError
 from robots.drive import DriveParams
-from robots.errors import ConfigError
 from robots.sensors import EPUCK_PROXIMITY, ProximityConfig, discretise_proximity
 
 LEVELS: tuple[int, ...] = (25, 50, 75, 100)

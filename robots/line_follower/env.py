@@ -10,9 +10,10 @@ episode. A lap ends it too: the robot centre crossing the start line once it has
 least ``lap_fraction`` of the track's length along the line, so leaving the start or passing the
 figure eight's crossing never counts. Reaching ``max_lap_s`` truncates the episode.
 
-Discrete actions follow the seed's map ``p = a / (num_actions − 1) · 2 − 1``, left wheel
-``base − turn·p``, right ``base + turn·p``. Continuous controllers drive the same robot with
-``step_wheels(left, right)``; ``run_episode`` picks the right call from what the policy returns.
+Actions come in two variants (``action``): ``index`` (the default), ``Discrete(num_actions)`` on
+the seed's map ``p = a / (num_actions − 1) · 2 − 1``, left wheel ``base − turn·p``, right
+``base + turn·p``; or ``wheels``, a ``Box`` of (left, right) wheel speeds in rad/s, clipped to
+the robot's limit, for continuous controllers such as PID.
 
 ``info`` carries the physical quantities (offset, pose, time, lap progress, the ground-truth
 distance to the line), so hand-written controllers never need the camera or the physics.
@@ -29,8 +30,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from controllers.errors import ConfigError
 from robots.drive import EPUCK, PIONEER_P3DX, DifferentialDriveRobot, DriveParams
-from robots.errors import ConfigError
 from robots.line_follower.perception import (
     PerceptionConfig,
     action_to_wheel_speeds,
@@ -43,6 +44,7 @@ from robots.sensors import EPUCK_CAMERA, P3DX_CAMERA, LineCamera, LineCameraConf
 from robots.world import World, WorldConfig
 
 LOST_REWARD = -10.0
+ACTIONS = ("index", "wheels")
 
 # Robot preset name -> (drive parameters, the camera footprint sized for it).
 ROBOTS: dict[str, tuple[DriveParams, LineCameraConfig]] = {
@@ -78,6 +80,7 @@ class LineFollowerConfig:
     start_noise_pos: float = 0.03
     start_noise_heading: float = 0.1
     camera_noise: float = 0.0
+    action: str = "index"  # index: the seed's discrete actions; wheels: (left, right) wheel speeds, rad/s
     camera: LineCameraConfig | None = None
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
 
@@ -100,6 +103,8 @@ def validate(cfg: LineFollowerConfig) -> LineFollowerConfig:
     check_table_size("num_actions", cfg.num_actions)
     if cfg.track not in TRACK_NAMES:
         raise ConfigError("track", f"unknown track {cfg.track!r}; choose one of {', '.join(TRACK_NAMES)}")
+    if cfg.action not in ACTIONS:
+        raise ConfigError("action", f"must be one of {', '.join(ACTIONS)} (got {cfg.action!r})")
     if cfg.robot not in ROBOTS:
         raise ConfigError("robot", f"unknown robot {cfg.robot!r}; choose one of {', '.join(ROBOTS)}")
     for key in ("base_speed", "turn_speed", "control_hz"):
@@ -121,8 +126,9 @@ class LineFollowerEnv(gym.Env):
     """A Pioneer (or e-puck) following a floor line with a forward camera; see the module docstring.
 
     Observation ``Discrete(num_states + 1)``, the last index meaning the line is lost; action
-    ``Discrete(num_actions)``. ``last_image`` is the latest camera frame (uint8, H × W) and
-    ``render()`` returns it as RGB when ``render_mode="rgb_array"``.
+    ``Discrete(num_actions)``, or (``action="wheels"``) a ``Box`` of two wheel speeds in rad/s.
+    ``last_image`` is the latest camera frame (uint8, H × W) and ``render()`` returns it as RGB
+    when ``render_mode="rgb_array"``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -147,7 +153,11 @@ class LineFollowerEnv(gym.Env):
         self.nominal_lap_s = self.track.length / (self.params.wheel_radius * c.base_speed)
         self.max_episode_s = c.max_lap_s if c.max_lap_s is not None else 3.0 * self.nominal_lap_s
         self.observation_space = spaces.Discrete(c.num_states + 1)
-        self.action_space = spaces.Discrete(c.num_actions)
+        if c.action == "wheels":
+            limit = self.params.max_wheel_speed
+            self.action_space: spaces.Space = spaces.Box(-limit, limit, shape=(2,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Discrete(c.num_actions)
         self._world_config = WorldConfig(dt=self.dt, substeps=c.substeps)
         self._build(self.track.start_pose)
         self.last_image = self.camera.render()
@@ -178,8 +188,10 @@ class LineFollowerEnv(gym.Env):
         offset = self._observe()
         return offset_to_state(offset, c.num_states), self._info(offset, lap_complete=False)
 
-    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        """Drive one frame with the discrete ``action``'s wheel speeds."""
+    def step(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        """Drive one frame: the discrete ``action``'s wheel speeds, or (``action="wheels"``) the given ones."""
+        if self.config.action == "wheels":
+            return self._wheels(action)
         n = self.config.num_actions
         if isinstance(action, np.ndarray) and action.shape == ():
             action = action.item()
@@ -188,12 +200,15 @@ class LineFollowerEnv(gym.Env):
         left, right = action_to_wheel_speeds(int(action), n, self.config.base_speed, self.config.turn_speed)
         return self._advance(left, right)
 
-    def step_wheels(self, left: float, right: float) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        """Drive one frame with wheel speeds in rad/s (clipped to the robot's limit); returns as ``step``."""
-        for key, value in (("left", left), ("right", right)):
-            if not (isinstance(value, int | float | np.number) and math.isfinite(float(value))):
-                raise ValueError(f"{key}: must be a finite wheel speed in rad/s, got {value!r}")
-        return self._advance(float(left), float(right))
+    def _wheels(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        """Drive one frame with (left, right) wheel speeds in rad/s, clipped to the robot's limit."""
+        try:
+            wheels = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            wheels = np.full(1, np.nan)
+        if wheels.shape != (2,) or not np.all(np.isfinite(wheels)):
+            raise ValueError(f"action: must be two finite wheel speeds (left, right) in rad/s, got {action!r}")
+        return self._advance(float(wheels[0]), float(wheels[1]))
 
     def _advance(self, left: float, right: float) -> tuple[int, float, bool, bool, dict[str, Any]]:
         c = self.config
@@ -253,22 +268,11 @@ class LineFollowerEnv(gym.Env):
 
 
 class LinePolicy(Protocol):
-    """A policy for ``run_episode``: ``act`` returns an action index or (left, right) wheel speeds in rad/s."""
+    """A policy for ``run_episode``: ``act`` returns the env's action (an index, or wheel speeds on ``wheels``)."""
 
     def act(self, obs: Any, info: dict[str, Any]) -> Any: ...
 
     def reset(self) -> None: ...
-
-
-def _dispatch(env: LineFollowerEnv, command: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
-    if isinstance(command, int | np.integer) and not isinstance(command, bool):
-        return env.step(int(command))
-    arr = np.asarray(command)
-    if arr.shape == () and np.issubdtype(arr.dtype, np.integer):
-        return env.step(int(arr))
-    if arr.shape == (2,) and np.issubdtype(arr.dtype, np.number):
-        return env.step_wheels(float(arr[0]), float(arr[1]))
-    raise ValueError(f"policy: must return an action index or (left, right) wheel speeds, got {command!r}")
 
 
 def _mean(values: Sequence[float]) -> float:
@@ -290,7 +294,7 @@ def run_episode(env: LineFollowerEnv, policy: LinePolicy, seed: int | None = Non
     total, steps = 0.0, 0
     terminated = truncated = False
     while not (terminated or truncated):
-        obs, reward, terminated, truncated, info = _dispatch(env, policy.act(obs, info))
+        obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
         steps += 1
         total += reward
         distances.append(info["distance_to_line"])

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 
 
 @dataclass(frozen=True)

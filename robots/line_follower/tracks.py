@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.world import World
 
 TRACK_NAMES: tuple[str, ...] = ("circle", "oval", "eight")

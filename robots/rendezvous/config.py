@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 
 RUN1_START = (-4.0, -6.0, -2.0, 2.0, 5.0, 3.0, 2.0, -1.0)  # [x1, y1, vx1, vy1, x2, y2, vx2, vy2]
 FORCE_LEVELS = (-2.0, -0.2, 0.0, 0.2, 2.0)

@@ -28,7 +28,7 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.rendezvous.config import RendezvousConfig
 from robots.rendezvous.dynamics import RendezvousModel
 from robots.reset_options import start_option
@@ -110,14 +110,14 @@ class RendezvousEnv(gym.Env):
                     f"action: must be two robots' (fx, fy) in [{space.low.min():g}, {space.high.max():g}] N, "
                     f"shape (2, 2), got {action!r}"
                 )
-            return self.step_forces(np.clip(forces, space.low, space.high))
+            return self._apply_forces(np.clip(forces, space.low, space.high))
         acts = np.asarray(action)
         if acts.shape != (2,) or not self.action_space.contains(acts.astype(np.int64)):
             raise ValueError(f"action: must be two force indices in [0, {self.model.n_actions - 1}], got {action!r}")
-        return self.step_forces(self.model.forces[acts.astype(np.intp)])
+        return self._apply_forces(self.model.forces[acts.astype(np.intp)])
 
-    def step_forces(self, forces: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """A step with any (2, 2) forces (N), e.g. the seed's interpolated continuous actions."""
+    def _apply_forces(self, forces: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """A step with (2, 2) forces (N): the force action, or the index action's forces."""
         if self._over:
             raise RuntimeError("step: the episode is over (or never began); call reset() first")
         forces = np.asarray(forces, dtype=float)

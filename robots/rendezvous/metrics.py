@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from robots.rendezvous.env import RendezvousEnv
 
-Policy = Callable[[np.ndarray], Any]
+
+class Policy(Protocol):
+    """The controller call shape: ``act(obs, info)`` gives the env's action (force indices, or forces)."""
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> Any: ...
+
+    def reset(self) -> None: ...
 
 
-def run_episode(
-    env: RendezvousEnv, policy: Policy, seed: int | None = None, start: np.ndarray | None = None, forces: bool = False
-) -> dict:
-    """Run ``policy`` (obs -> action pair, or (2, 2) forces with ``forces=True``) for one episode.
+def run_episode(env: RendezvousEnv, policy: Policy, seed: int | None = None, start: np.ndarray | None = None) -> dict:
+    """Run ``policy`` for one episode; its actions are of the env's ``action`` kind (indices or forces).
 
     Returns ``arrival_time_s`` (per robot, NaN if it never arrived), ``arrival_time_difference_s``
     (NaN unless both arrived), ``final_distance_m`` (per robot) and ``final_distance_max_m``,
@@ -23,11 +26,11 @@ def run_episode(
     ``path``, the (steps + 1, 8) states visited.
     """
     obs, info = env.reset(seed=seed, options=None if start is None else {"start": start})
+    policy.reset()
     total, done = 0.0, info["arrived"][0] and info["arrived"][1]
     path = [env.state]
     while not done:
-        action = policy(obs)
-        obs, reward, terminated, truncated, info = env.step_forces(action) if forces else env.step(action)
+        obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
         total += reward
         path.append(env.state)
         done = terminated or truncated

@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.rendezvous.config import RendezvousConfig
 from robots.rendezvous.env import RendezvousEnv
 

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.reset_options import start_option
 from robots.warehouse.cells import ACTIONS, AISLE, GOAL, KIND_NAMES, MOVES, SHELF, Cell
 from robots.warehouse.layout import (

@@ -6,7 +6,7 @@ from operator import index as as_index
 
 import numpy as np
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.warehouse.cells import AISLE, CHARS, GOAL, SHELF
 from robots.warehouse.layout import DEFAULT_COLS, DEFAULT_ROWS, parse_map
 

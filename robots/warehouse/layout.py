@@ -33,7 +33,7 @@ from operator import index as as_index
 
 import numpy as np
 
-from robots.errors import ConfigError
+from controllers.errors import ConfigError
 from robots.warehouse.bfs import goal_distances
 from robots.warehouse.cells import AISLE, ALLOWED, CHARS, GOAL, KIND_NAMES, SHELF, SYMBOLS, Cell
 

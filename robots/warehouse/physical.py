@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from controllers.errors import ConfigError
 from robots.drive import DifferentialDriveRobot, DriveParams
-from robots.errors import ConfigError
 from robots.warehouse.cells import ACTIONS, MOVES, SHELF, Cell
 from robots.warehouse.layout import GridMap
 from robots.world import World, WorldConfig

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from sumo_nets.errors import ConfigError
+from controllers.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sumo_nets.errors import ConfigError
+from controllers.errors import ConfigError
 from sumo_nets.highway.config import HighwayConfig
 from sumo_nets.highway.task import HighwayTask
 

@@ -1,7 +1,7 @@
 # Fully independent learning: one PPO learner per agent, nothing shared. Needs a
 # multi-agent env (env=ring_multi). Every key: marl/config.py, MultiAgentPPOConfig.
 defaults:
-  - ma_ppo_schema
+  - independent_ppo_schema
   - _self_
 
 name: independent_ppo

@@ -1,7 +1,7 @@
 # Distributed learning: one PPO policy whose parameters all agents share. Needs a
 # multi-agent env (env=ring_multi). Every key: marl/config.py, MultiAgentPPOConfig.
 defaults:
-  - ma_ppo_schema
+  - shared_ppo_schema
   - _self_
 
 name: shared_ppo

@@ -3,7 +3,7 @@
 # multi-agent env with discrete actions (env=ring_multi env.action=discrete). Every key:
 # marl/config.py, ValueDecompositionConfig.
 defaults:
-  - value_decomposition_schema
+  - vdn_schema
   - _self_
 
 name: vdn

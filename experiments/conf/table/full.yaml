@@ -1,4 +1,4 @@
-# @package _global_
+# @package study
 # The full profile: about an hour on this machine's 2 cores (README). Each learned row keeps its
 # tuned config (conf/tuned/<env>_<algo>.yaml) and trains for these frames per seed.
 profile: full

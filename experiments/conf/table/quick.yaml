@@ -1,4 +1,4 @@
-# @package _global_
+# @package study
 # The quick profile: every row end to end with tiny budgets, for smoke use (<= 10 minutes).
 # Its numbers say the pipeline works, not how well anything learns.
 profile: quick

@@ -1,0 +1,66 @@
+# The thesis behind seed 004, Table 4.10 on the ring protocol: experiments.table (env=ring).
+# The rows and the full profile's training budgets are here; table=quick (conf/table/quick.yaml)
+# cuts them for a smoke run.
+module: experiments.studies.ring_table
+profile: full
+train_seeds: [0, 1, 2]
+eval_seeds: [0, 1, 2]
+checkpoint: best     # best: best evaluation return during training (seeds 1000+); or last
+train_overrides: []  # applied to every training run
+protocol:
+  override_s: 300.0
+  control_s: 300.0
+  window_s: 100.0
+rows:
+  equilibrium:
+    label: uniform-flow equilibrium (analytic)
+    kind: equilibrium
+    name: idm
+  idm:
+    label: IDM only
+    kind: controller
+    name: idm
+  follower_stopper:
+    label: FollowerStopper
+    kind: controller
+    name: follower_stopper
+    seed_value: 4.15
+  pi_saturation:
+    label: PI with saturation
+    kind: controller
+    name: pi_saturation
+    seed_value: 4.85
+  ppo:
+    label: PPO, single agent
+    name: ppo
+    env: ring
+    frames: 360000
+    overrides: []
+    seed_value: 5.2
+  shared_ppo:
+    label: PPO, distributed (shared policy)
+    name: shared_ppo
+    env: ring_multi
+    frames: 180000
+    overrides: []
+    seed_value: 5.1
+  independent_ppo:
+    label: PPO, fully independent
+    name: independent_ppo
+    env: ring_multi
+    frames: 180000
+    overrides: []
+    seed_value: 2.4
+  vdn:
+    label: VDN
+    name: vdn
+    env: ring_multi
+    frames: 120000
+    overrides: []
+    seed_value: 5.8
+  qmix:
+    label: QMIX
+    name: qmix
+    env: ring_multi
+    frames: 120000
+    overrides: []

@@ -1,0 +1,273 @@
+"""The ring's Table 4.10 of the thesis behind seed 004, regenerated: saturated velocity and speed std.
+
+    python -m experiments.table                  # the full profile (docs/results/ring.md: the latest table)
+    python -m experiments.table table=quick      # small budgets, for smoke use (<= 10 minutes)
+    python -m experiments.table hydra.run.dir=DIR   # rerun into DIR: finished training runs are reused
+
+Rows: the analytic equilibrium speed; IDM only, FollowerStopper and PI with saturation on the
+1-AV ring (deterministic controllers: mean +- std over the evaluation seeds); PPO with one AV
+on env=ring; distributed PPO, fully independent PPO, VDN and QMIX with 3 AVs on env=ring_multi.
+Each learned row trains once per training seed (`python -m experiments.train`, in its own
+process, both cores through 2 collector workers), evaluates the chosen checkpoint on the
+evaluation seeds, and reports mean +- std over the training seeds.
+
+Its parameters are ``study.*`` (conf/study/ring.yaml). Writes DIR/results.md, DIR/results.csv,
+DIR/results.json, DIR/saturated_velocity.png (bars),
+DIR/rows/<row>/space_time.png (one per row) and DIR/runs/<row>/seed<k>/ (each training run).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from hydra import compose
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from controllers.errors import ConfigError
+from experiments import configs, learned, subprocess_train
+from experiments.plots import plt
+from experiments.schema import ProtocolSchema, typed
+from experiments.tasks.ring import RingTask
+from experiments.tasks.ring_protocol import mean_metrics
+from marl import LEARNERS
+
+
+@dataclass
+class TableRowSchema:
+    label: str = MISSING
+    kind: str = "learner"  # equilibrium, controller or learner
+    name: str = ""  # the controller (controller rows) or the algo (learner rows)
+    env: str = "ring"
+    frames: int = 0  # learner rows: training frames per seed
+    overrides: list[str] = field(default_factory=list)  # learner rows: extra experiments.train overrides
+    seed_value: float | None = None  # the thesis' own Table 4.10 number; None where it has none
+
+
+@dataclass
+class RingTableSchema:
+    module: str = "experiments.studies.ring_table"
+    profile: str = "full"
+    rows: dict[str, TableRowSchema] = field(default_factory=dict)
+    train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    checkpoint: str = "best"  # best: best evaluation return during training (seeds 1000+); or last
+    train_overrides: list[str] = field(default_factory=list)  # applied to every training run
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+
+
+KINDS = ("equilibrium", "controller", "learner")
+CHECKPOINTS = ("best", "last")
+
+
+def train_overrides(row: Any, cfg: Any) -> list[str]:
+    """The row's `experiments.train` overrides, without seed and output folder."""
+    return [f"algo={row.name}", f"env={row.env}", f"frames={row.frames}", *cfg.train_overrides, *row.overrides]
+
+
+def check(table: DictConfig) -> None:
+    cfg = typed(table.study, RingTableSchema, "study")
+    configs.seeds(cfg.train_seeds, "study.train_seeds")
+    configs.seeds(cfg.eval_seeds, "study.eval_seeds")
+    if cfg.checkpoint not in CHECKPOINTS:
+        raise ConfigError("study.checkpoint", f"must be one of {', '.join(CHECKPOINTS)} (got {cfg.checkpoint!r})")
+    if not cfg.rows:
+        raise ConfigError("study.rows", "needs at least one row")
+    for name, row in cfg.rows.items():
+        key = f"study.rows.{name}"
+        if row.kind not in KINDS:
+            raise ConfigError(f"{key}.kind", f"must be one of {', '.join(KINDS)} (got {row.kind!r})")
+        if row.kind == "learner":
+            if row.name not in LEARNERS:
+                raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
+            if row.frames < 1:
+                raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
+            train_cfg = compose("train", overrides=train_overrides(row, cfg))
+            task, env = configs.env_config(train_cfg.env)
+            configs.algo_config(train_cfg.algo, task, env)
+            configs.collector_config(train_cfg.collector)
+        else:
+            task, env = configs.env_config(compose("train", overrides=[f"env={row.env}"]).env)
+            if not isinstance(task, RingTask):
+                raise ConfigError(f"{key}.env", f"the table is on the ring protocol (got {row.env})")
+            if row.kind == "controller":
+                node = compose("evaluate", overrides=[f"controller={row.name}"]).controller
+                configs.controller_config(node, task, env, key=f"{key}.name")
+    configs.protocol_config(OmegaConf.structured(cfg.protocol), key="study.protocol")
+
+
+def summarise(values: list[float]) -> tuple[float, float]:
+    return float(np.mean(values)), float(np.std(values))
+
+
+class Table:
+    """Runs each row and collects its per-seed metrics."""
+
+    def __init__(self, cfg: Any, folder: Path) -> None:
+        self.cfg, self.folder = cfg, folder
+        self.protocol = cfg.protocol
+        self.eval_seeds = list(cfg.eval_seeds)
+        self.started = time.perf_counter()
+
+    def log(self, text: str) -> None:
+        print(f"[{time.perf_counter() - self.started:7.0f} s] {text}", flush=True)
+
+    def evaluate(self, task: Any, env_cfg: Any, policy: Any, name: str, plot: bool) -> list[dict[str, Any]]:
+        runs = []
+        for k, seed in enumerate(self.eval_seeds):
+            metrics, trajectory, _ = task.episode(env_cfg, policy, seed, self.protocol)
+            runs.append(metrics)
+            if plot and k == 0:
+                folder = self.folder / "rows" / name
+                folder.mkdir(parents=True, exist_ok=True)
+                task.plots(trajectory, folder, f"{self.cfg.rows[name].label} on {task.name}, eval seed {seed}")
+        return runs
+
+    def controller(self, name: str, row: Any) -> list[dict[str, Any]]:
+        task, env_cfg = configs.env_config(compose("train", overrides=[f"env={row.env}"]).env)
+        node = compose("evaluate", overrides=[f"controller={row.name}"]).controller
+        policy = configs.make_controller(task, configs.controller_config(node, task, env_cfg), env_cfg)
+        runs = self.evaluate(task, env_cfg, policy, name, plot=True)
+        return [dict(r, seed=s) for r, s in zip(runs, self.eval_seeds)]
+
+    def train(self, name: str, row: Any, seed: int) -> Path:
+        """One training run in its own process (libsumo: one simulation per process); reused when finished."""
+        folder = self.folder / "runs" / name / f"seed{seed}"
+        checkpoint = folder / "checkpoints" / f"{self.cfg.checkpoint}.pt"
+        if subprocess_train.is_finished(folder, self.cfg.checkpoint):
+            self.log(f"{name} seed {seed}: reusing {folder}")
+            return checkpoint
+        started = time.perf_counter()
+        overrides = [
+            *train_overrides(row, self.cfg),
+            f"seed={seed}",
+            f"final_eval_seeds=[{','.join(str(s) for s in self.eval_seeds)}]",  # metrics.json: the last policy
+        ]
+        subprocess_train.train(folder, overrides, f"{name} seed {seed}")
+        self.log(f"{name} seed {seed}: trained {row.frames} frames in {time.perf_counter() - started:.0f} s")
+        return checkpoint
+
+    def learner(self, name: str, row: Any) -> list[dict[str, Any]]:
+        runs = []
+        for k, seed in enumerate(self.cfg.train_seeds):
+            checkpoint = self.train(name, row, seed)
+            task, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
+            payload = learned.load_checkpoint(str(checkpoint), task.identity(env_cfg))
+            policy, _ = learned.policy_from_checkpoint(payload, task.env_source(env_cfg))
+            per_eval = self.evaluate(task, env_cfg, policy, name, plot=k == 0)
+            metrics = mean_metrics(per_eval)
+            last = json.loads((checkpoint.parent.parent / "metrics.json").read_text())
+            runs.append(dict(metrics, seed=seed, last_saturated_velocity=last["saturated_velocity"]))
+            self.log(
+                f"{name} seed {seed}: saturated velocity {metrics['saturated_velocity']:.3f}, "
+                f"speed std {metrics['speed_std']:.3f}, collisions {metrics['collisions']}"
+            )
+        return runs
+
+    def row(self, name: str, row: Any) -> dict[str, Any]:
+        if row.kind == "learner":
+            runs, over = self.learner(name, row), "training seeds"
+        else:
+            runs, over = self.controller(name, row), "evaluation seeds"
+            if row.kind == "equilibrium":
+                runs = [{"saturated_velocity": r["equilibrium_speed"], "speed_std": 0.0, "collisions": 0} for r in runs]
+        velocity = summarise([r["saturated_velocity"] for r in runs])
+        last = [r["last_saturated_velocity"] for r in runs if "last_saturated_velocity" in r]
+        std = summarise([r["speed_std"] for r in runs])
+        return {
+            "row": name,
+            "label": row.label,
+            "env": row.env,
+            "velocity_mean": velocity[0],
+            "velocity_std": velocity[1],
+            "speed_std_mean": std[0],
+            "speed_std_std": std[1],
+            "last_velocity_mean": summarise(last)[0] if last else None,
+            "last_velocity_std": summarise(last)[1] if last else None,
+            "collisions": int(sum(r.get("collisions", 0) for r in runs)),
+            "seeds": len(runs),
+            "over": over,
+            "seed_value": row.seed_value,
+            "runs": runs,
+        }
+
+
+def markdown(rows: list[dict[str, Any]], cfg: Any) -> str:
+    lines = [
+        f"Saturated velocity and speed std (m/s) on the ring protocol ({cfg.protocol.override_s:g} s IDM, then "
+        f"{cfg.protocol.control_s:g} s of control, last {cfg.protocol.window_s:g} s measured); profile "
+        f"`{cfg.profile}`, checkpoint `{cfg.checkpoint}` (the last column: `last.pt`), evaluation seeds "
+        f"{list(cfg.eval_seeds)}.",
+        "",
+        "| row | env | saturated velocity | speed std | seed's Table 4.10 | collisions | over | last.pt velocity |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        seed_value = "—" if r["seed_value"] is None else f"{r['seed_value']:.2f}"
+        last = (
+            "—" if r["last_velocity_mean"] is None else f"{r['last_velocity_mean']:.3f} ± {r['last_velocity_std']:.3f}"
+        )
+        lines.append(
+            f"| {r['label']} | {r['env']} | {r['velocity_mean']:.3f} ± {r['velocity_std']:.3f} | "
+            f"{r['speed_std_mean']:.3f} ± {r['speed_std_std']:.3f} | {seed_value} | {r['collisions']} | "
+            f"{r['seeds']} {r['over']} | {last} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
+    columns = ["row", "label", "env", "velocity_mean", "velocity_std", "speed_std_mean", "speed_std_std"]
+    columns += ["seed_value", "collisions", "seeds", "over", "last_velocity_mean", "last_velocity_std"]
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def run(table_cfg: DictConfig, folder: Path) -> None:
+    cfg = typed(table_cfg.study, RingTableSchema, "study")
+    table = Table(cfg, folder)
+    learned = [name for name, row in cfg.rows.items() if row.kind == "learner"]
+    table.log(
+        f"profile {cfg.profile}: {len(cfg.rows)} rows, {len(learned)} learned x {len(cfg.train_seeds)} training "
+        f"seeds, {len(cfg.eval_seeds)} evaluation episodes each; writing {folder}"
+    )
+    rows = []
+    for name, row in cfg.rows.items():
+        result = table.row(name, row)
+        rows.append(result)
+        table.log(
+            f"row {row.label}: {result['velocity_mean']:.3f} ± {result['velocity_std']:.3f} m/s, "
+            f"std {result['speed_std_mean']:.3f}"
+        )
+    text = markdown(rows, cfg)
+    print(text)
+    (folder / "results.md").write_text(text)
+    write_csv(rows, folder / "results.csv")
+    (folder / "results.json").write_text(json.dumps(rows, indent=2) + "\n")
+    table_bars(rows, folder / "saturated_velocity.png", f"ring, saturated velocity ({cfg.profile} profile)")
+    (folder / "table_config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+    table.log(f"wrote {folder}/results.md, results.csv, saturated_velocity.png, rows/*/space_time.png")
+
+
+def table_bars(rows: list[dict[str, Any]], path: Path, title: str = "") -> None:
+    """Saturated velocity per row, mean +- std, with the seed's own number as a marker where it has one."""
+    labels = [r["label"] for r in rows]
+    x = np.arange(len(rows))
+    fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(rows)), 4.5), dpi=120)
+    ax.bar(x, [r["velocity_mean"] for r in rows], yerr=[r["velocity_std"] for r in rows], capsize=4, color="tab:blue")
+    seeded = [(k, r["seed_value"]) for k, r in enumerate(rows) if r["seed_value"] is not None]
+    if seeded:
+        ax.scatter(*zip(*seeded), marker="D", color="tab:red", zorder=3, label="seed's Table 4.10")
+        ax.legend(loc="lower right")
+    ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("saturated velocity (m/s)")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)

@@ -1,0 +1,208 @@
+"""``env=ring``: the 22-vehicle single-lane ring with one AV among IDM humans (Sugiyama et al. 2008, Stern et al. 2018).
+
+A policy is scored on the ring's evaluation protocol (``ring_protocol``): IDM drives the AV for
+``protocol.override_s`` so that stop-and-go waves form, then the policy for ``protocol.control_s``;
+the metrics come from the physical trajectory. Controllers: IDM, FollowerStopper, PI with
+saturation. ``docs/tasks/ring.md`` has the MDP and every metric.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+from omegaconf import DictConfig
+from pettingzoo import ParallelEnv
+
+from controllers import (
+    FollowerStopper,
+    FollowerStopperParams,
+    IDMController,
+    IDMParams,
+    PISaturation,
+    PISaturationParams,
+    Policy,
+)
+from controllers.errors import ConfigError
+from experiments.tasks import register
+from experiments.tasks.base import ControllerSpec, Scored, Task
+from experiments.tasks.ring_plots import space_time, velocity
+from experiments.tasks.ring_protocol import Trajectory, episode_return, mean_metrics, protocol_overrides, ring_metrics
+from experiments.tasks.ring_protocol import run_episode as run_protocol_episode
+from marl import caps
+from sumo_nets.ring import RingConfig, RingEnv, validate
+
+
+@dataclass
+class RingEnvSchema(RingConfig):
+    name: str = "ring"
+
+
+@dataclass
+class IDMControllerSchema:
+    """The AV drives as a noise-free IDM human with the env's human parameters."""
+
+    name: str = "idm"
+
+
+@dataclass
+class FollowerStopperSchema(FollowerStopperParams):
+    name: str = "follower_stopper"
+
+
+@dataclass
+class PISaturationSchema(PISaturationParams):
+    name: str = "pi_saturation"
+
+
+def env_idm_params(env: RingConfig) -> IDMParams:
+    h = env.human
+    return IDMParams(h.v0, h.s0, h.time_headway, h.accel, h.decel, h.delta)
+
+
+def needs_continuous(controller: Any, env: RingConfig, key: str) -> None:
+    if env.action != "continuous":
+        raise ConfigError(
+            "env.action", f"controller={controller.name} commands accelerations: needs continuous (got {env.action})"
+        )
+
+
+def idm(cfg: Any, env: RingConfig) -> Policy:
+    return IDMController(env_idm_params(env), env.max_accel)
+
+
+def follower_stopper(cfg: Any, env: RingConfig) -> Policy:
+    params = FollowerStopperParams(cfg.desired_speed, list(cfg.dx0), list(cfg.decel))
+    return FollowerStopper(params, env.step_length, env.max_accel)
+
+
+def pi_saturation(cfg: Any, env: RingConfig) -> Policy:
+    params = PISaturationParams(**{k: v for k, v in vars(cfg).items() if k != "name"})
+    return PISaturation(params, env.step_length, env.max_accel)
+
+
+RING_CONTROLLERS = {
+    "idm": ControllerSpec(IDMControllerSchema, idm, check=needs_continuous),
+    "follower_stopper": ControllerSpec(FollowerStopperSchema, follower_stopper, check=needs_continuous),
+    "pi_saturation": ControllerSpec(PISaturationSchema, pi_saturation, check=needs_continuous),
+}
+
+
+class RingTask(Task):
+    name = "ring"
+    schema = RingEnvSchema
+    controllers = RING_CONTROLLERS
+    hints: ClassVar = {caps.DISCRETE_ACTIONS: ("env.action", "env.action=discrete")}
+    default_episodes = 1  # one protocol episode per evaluation seed
+    compare_columns = (
+        "saturated_velocity",
+        "speed_std",
+        "mean_speed",
+        "av_mean_abs_accel",
+        "collisions",
+        "equilibrium_speed",
+    )
+    recorded_family = "ring"
+    benchmark = "RingEnv's steps/s against a bare libsumo loop (record=true: what recording costs)"
+
+    def check(self, cfg: RingEnvSchema) -> None:
+        validate(cfg)
+        if cfg.num_avs != 1:
+            raise ConfigError("num_avs", f"env=ring has exactly 1 AV (got {cfg.num_avs}); use env=ring_multi")
+
+    def check_protocol(self, protocol: Any, cfg: Any, key: str) -> None:
+        if cfg is not None and protocol.control_s < cfg.step_length:
+            raise ConfigError(
+                f"{key}.control_s", f"must be >= env.step_length={cfg.step_length} (got {protocol.control_s})"
+            )
+
+    def ring_config(self, cfg: RingEnvSchema, **overrides: Any) -> RingConfig:
+        return RingConfig(**(self.fields(cfg) | overrides))
+
+    def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
+        return RingEnv(self.ring_config(cfg, **overrides))
+
+    def offers(self, cfg: RingEnvSchema) -> frozenset[str]:
+        discrete = {caps.DISCRETE_ACTIONS} if cfg.action == "discrete" else set()
+        return frozenset({caps.ONE_AGENT, *discrete})
+
+    def details(self, cfg: RingEnvSchema) -> dict[str, Any]:
+        keys = ("obs_speed_scale", "obs_gap_scale", "max_accel", "action", "discrete_levels")
+        return {k: getattr(cfg, k) for k in keys}
+
+    # -- scoring ------------------------------------------------------------------------------
+
+    def describe_evaluation(self, cfg: Any, label: str, seeds: list[int], protocol: Any) -> str:
+        return (
+            f"evaluating {label} on {self.name}: IDM for {protocol.override_s:g} s, "
+            f"then the policy for {protocol.control_s:g} s"
+        )
+
+    def episode(
+        self, cfg: RingEnvSchema, policy: Policy, seed: int, protocol: Any, recorder: Any = None
+    ) -> tuple[dict[str, Any], Trajectory, str]:
+        """One protocol episode: its metrics, its trajectory, and the .sumocfg it ran (for sumo-gui)."""
+        env = self.recorded(self.make_env(cfg, **protocol_overrides(protocol.override_s, protocol.control_s)), recorder)
+        try:
+            trajectory = run_protocol_episode(env, policy, seed)
+            sumocfg = str(env.unwrapped.simulation.files(trajectory.length).sumocfg)  # already built
+        finally:
+            env.close()
+        metrics = ring_metrics(trajectory, protocol.window_s, env_idm_params(cfg), cfg.human.length)
+        metrics["return"] = episode_return(trajectory, cfg.accel_penalty)
+        return metrics, trajectory, sumocfg
+
+    def score(self, cfg: Any, policy: Policy, seeds: list[int], protocol: Any, recorder: Any = None) -> Scored:
+        runs, trajectory = [], None
+        for seed in seeds:
+            metrics, trajectory, sumocfg = self.episode(cfg, policy, seed, protocol, recorder)
+            runs.append(metrics | {"sumocfg": sumocfg})
+        return mean_metrics(runs), trajectory
+
+    def plots(self, trajectory: Trajectory, folder: Path, title: str) -> list[str]:
+        title = f"{title}, L={trajectory.length:g} m"
+        space_time(trajectory, folder / "space_time.png", f"space-time diagram: {title}")
+        velocity(trajectory, folder / "velocity.png", f"velocities: {title} (AVs red)")
+        return ["space_time.png", "velocity.png"]
+
+    # -- recordings ---------------------------------------------------------------------------
+
+    def tap(self, env: Any, recorder: Any) -> Any:
+        from experiments.tasks.ring_recording import RingTap
+
+        return RingTap(recorder, multi=isinstance(env, ParallelEnv))
+
+    def run_metadata(self, cfg: RingEnvSchema, protocol: Any) -> dict[str, Any]:
+        idm_params = env_idm_params(cfg)
+        return {
+            "kind": self.recorded_family,
+            "step_length": cfg.step_length,
+            "window_s": protocol.window_s,
+            "idm": {k: getattr(idm_params, k) for k in ("v0", "s0", "time_headway", "accel", "decel", "delta")},
+            "vehicle_length": cfg.human.length,
+            "accel_penalty": cfg.accel_penalty,
+        }
+
+    def replay(self, recording: Any, out: Path) -> tuple[dict[str, Any], list[str], bool]:
+        from experiments.recording import rebuild
+        from experiments.tasks.ring_recording import ring_episode_metrics, ring_trajectory
+
+        trajectory = ring_trajectory(recording)
+        metrics = rebuild.header(recording) | ring_episode_metrics(recording, trajectory)
+        return metrics, self.plots(trajectory, out, f"{rebuild.label(recording)} (replayed)"), True
+
+    # -- benchmark ----------------------------------------------------------------------------
+
+    def check_bench(self, cfg: DictConfig, env_cfg: Any) -> None:
+        pass
+
+    def bench(self, cfg: DictConfig, env_cfg: RingEnvSchema, folder: Path) -> dict[str, Any]:
+        from experiments.tasks import ring_bench, ring_recording_bench
+
+        if cfg.record:
+            return ring_recording_bench.run(self, cfg, env_cfg, folder)
+        return ring_bench.run(self.ring_config(env_cfg), cfg)
+
+
+TASK = register(RingTask())
