@@ -1,7 +1,8 @@
 """Hand-written line followers for the line-following task (seed 002's PID and rule-based baselines).
 
 Both read only ``info["offset"]``: the line's normalised position in the camera image, in
-[−1, 1], positive when the line is to the robot's right, None when it is lost. Both return
+[−1, 1], positive when the line is to the robot's right; lost when ``info["line_lost"]`` (or the
+offset is None or NaN). Both return
 (left, right) wheel speeds in rad/s, for ``LineFollowerEnv`` with ``action="wheels"``. Turning right means
 the left wheel faster than the right one.
 
@@ -46,6 +47,10 @@ class RuleBasedParams:
         require_finite(self, key, positive=("max_speed",))
         if not self.threshold < 1:
             raise ConfigError(f"{key}.threshold", f"must be in [0, 1) (got {self.threshold!r})")
+
+
+def _lost(offset: float | None, info: dict[str, Any]) -> bool:
+    return bool(info.get("line_lost")) or offset is None or not math.isfinite(offset)
 
 
 def _clip(value: float, limit: float) -> float:
@@ -103,7 +108,7 @@ class PIDLineFollower(_Searching):
 
     def act(self, obs: Any, info: dict[str, Any]) -> tuple[float, float]:
         offset = info["offset"]
-        if offset is None:
+        if _lost(offset, info):
             self._previous = None  # no derivative kick across the gap
             return self._search()
         e = float(offset)
@@ -146,7 +151,7 @@ class RuleBasedLineFollower(_Searching):
 
     def act(self, obs: Any, info: dict[str, Any]) -> tuple[float, float]:
         offset = info["offset"]
-        if offset is None:
+        if _lost(offset, info):
             return self._search()
         self._last_offset = float(offset)
         if offset > self.threshold:

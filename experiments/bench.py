@@ -25,6 +25,7 @@ def benchmarked() -> list[str]:
 
 def check(cfg: DictConfig) -> None:
     task, env = configs.env_config(cfg.env)
+    configs.seeds(cfg.seed, "seed")
     if not task.benchmark:
         raise ConfigError(
             "env", f"env={task.name} has no benchmark; the benchmark runs env={', env='.join(benchmarked())}"

@@ -27,6 +27,7 @@ from marl import LEARNERS, CollectorConfig, caps, make_learner
 
 def check(cfg: DictConfig) -> None:
     configs.env_config(cfg.env)
+    configs.seeds(cfg.seed, "seed")
     if cfg.frames < 1 or not cfg.workers or min(cfg.workers) < 1:
         raise ConfigError("workers", f"frames must be >= 1 and workers a list of counts >= 1 (got {list(cfg.workers)})")
     unknown = [a for a in cfg.algos if a not in LEARNERS]

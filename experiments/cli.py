@@ -57,14 +57,37 @@ def describe(error: BaseException) -> str:
     return " ".join(str(error).split())
 
 
+MULTIRUN = ("-m", "--multirun")
+
+
 def _user_overrides(args: list[str]) -> list[str] | None:
     """The overrides to pre-check, or None when Hydra should handle the command line alone.
 
     Hydra's own keys are left to Hydra, but ``hydra.searchpath``: it adds config folders (a task of
-    your own, docs/extending.md), which the check must see too."""
-    if any(a.startswith("-") for a in args):  # --help, --cfg, -m/--multirun, ...: Hydra's business
+    your own, docs/extending.md), which the check must see too. A sweep (``-m``) is pre-checked on
+    its first combination, so a typo stops it before any job is launched."""
+    flags = [a for a in args if a.startswith("-")]
+    if any(flag not in MULTIRUN for flag in flags):  # --help, --cfg, ...: Hydra's business
         return None
-    return [a for a in args if not a.lstrip("+~").startswith("hydra") or a.lstrip("+~").startswith("hydra.searchpath")]
+    kept = [a for a in args if not a.startswith("-")]
+    kept = [a for a in kept if not a.lstrip("+~").startswith("hydra") or a.lstrip("+~").startswith("hydra.searchpath")]
+    return first_combination(kept) if flags else kept
+
+
+def first_combination(overrides: list[str]) -> list[str]:
+    """A sweep's overrides with each swept key at its first value (``seed=0,1,2`` -> ``seed=0``).
+
+    A search space the launcher samples (Optuna's ``interval``, ``tag``) is left to the sweep."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    out = []
+    for text, override in zip(overrides, OverridesParser.create().parse_overrides(overrides)):
+        if not override.is_sweep_override():
+            out.append(text)
+        elif override.is_discrete_sweep():
+            first = next(iter(override.sweep_string_iterator()))
+            out.append(f"{override.get_key_element()}={first}")
+    return out
 
 
 _PRECHECKED: list[str] = []
@@ -88,29 +111,34 @@ def precheck(config_name: str, overrides: list[str], check: Check) -> str | None
     return None
 
 
+def refusal(config_name: str, check: Check, args: list[str]) -> str | None:
+    """What the command line ``args`` are refused for, in one line, before Hydra starts a job; None: nothing."""
+    overrides = _user_overrides(args)
+    _PRECHECKED[:] = overrides or []
+    return None if overrides is None else precheck(config_name, overrides, check)
+
+
 def output_dir() -> Path:
     return Path(HydraConfig.get().runtime.output_dir)
 
 
-def run(config_name: str, check: Check, job: Callable[[DictConfig], None], schemas: Schemas) -> None:
+def run(config_name: str, check: Check, job: Callable[[DictConfig], object], schemas: Schemas) -> None:
     """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir.
 
-    ``schemas`` are the options' structured configs (``experiments.configs.schemas()``)."""
+    ``schemas`` are the options' structured configs (``experiments.configs.schemas()``). What
+    ``job`` returns is the run's objective for a Hydra sweeper (Optuna's, say)."""
     schema.register(*schemas)
     logging.getLogger("torchrl").setLevel(logging.WARNING)
-    overrides = _user_overrides(sys.argv[1:])
-    _PRECHECKED[:] = overrides or []
-    if overrides is not None:
-        problem = precheck(config_name, overrides, check)
-        if problem:
-            print(f"error: {problem}", file=sys.stderr)
-            sys.exit(2)
+    problem = refusal(config_name, check, sys.argv[1:])
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        sys.exit(2)
 
     @hydra.main(config_path="conf", config_name=config_name, version_base="1.3")
-    def main(cfg: DictConfig) -> None:
+    def main(cfg: DictConfig) -> object:
         try:
             check(cfg)
-            job(cfg)
+            return job(cfg)
         except CONFIG_ERRORS as error:
             print(f"error: {error}", file=sys.stderr)
             sys.exit(2)

@@ -16,7 +16,7 @@ from controllers import Policy
 from controllers.errors import ConfigError
 from experiments import learned, tasks
 from experiments.cli import user_overrides
-from experiments.schema import ProtocolSchema
+from experiments.schema import ProtocolSchema, refuse_non_finite
 from experiments.tasks import Task
 from marl import LEARNERS, caps
 
@@ -37,6 +37,7 @@ def env_config(node: DictConfig | Any) -> tuple[Task, Any]:
 
 def protocol_config(node: DictConfig, task: Task | None = None, env_cfg: Any = None, key: str = "protocol") -> Any:
     p: ProtocolSchema = OmegaConf.to_object(node)
+    refuse_non_finite(p, key)
     if task is not None:
         task.check_protocol(p, env_cfg, key)
     if p.override_s < 0:
@@ -87,6 +88,7 @@ def controller_config(node: DictConfig, task: Task, env_cfg: Any, key: str = "co
             "controller",
             f"env={task.name} is driven by controller={', controller='.join(task.controllers)} (got {cfg.name})",
         )
+    refuse_non_finite(cfg, key)
     validate = getattr(cfg, "validate", None)
     if validate is not None:
         validate(key)
@@ -154,6 +156,7 @@ def algo_config(node: DictConfig, task: Task, env_cfg: Any, key: str = "algo") -
             f"must name its own group option, one of {', '.join(LEARNERS)}"
             f" (got {cfg.name!r}); pick another algorithm with algo=NAME",
         )
+    refuse_non_finite(cfg, key)
     cfg.validate(key)
     check_match(cfg.name, task, env_cfg)
     return cfg
@@ -161,6 +164,7 @@ def algo_config(node: DictConfig, task: Task, env_cfg: Any, key: str = "algo") -
 
 def collector_config(node: DictConfig) -> Any:
     cfg = OmegaConf.to_object(node)
+    refuse_non_finite(cfg, "collector")
     cfg.validate("collector")
     return cfg
 

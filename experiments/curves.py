@@ -4,8 +4,9 @@
     python -m experiments.curves env=cartpole algos=[dqn,ppo] seeds=[0,1]
     python -m experiments.curves hydra.run.dir=DIR    # rerun into DIR: finished runs are reused
 
-Each (algorithm, seed) trains with ``python -m experiments.train`` in its own process,
-``parallel`` at a time. The training logs give, against training frames:
+Each (algorithm, seed) trains with ``python -m experiments.train`` in its own process: one
+Hydra sweep over the seeds per algorithm, on Hydra's joblib launcher, ``parallel`` at a time.
+The training logs give, against training frames:
 
 - the average reward: the mean return of the last ``smooth_episodes`` training episodes
   (exploration included, as Stable Baselines logs it);
@@ -24,7 +25,6 @@ from __future__ import annotations
 import csv
 import json
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -39,12 +39,11 @@ from experiments.cli import output_dir, run
 GRID_POINTS = 50  # frames at which the curves are compared across seeds
 
 
-def train_overrides(cfg: DictConfig, algo: str, seed: int) -> list[str]:
+def train_overrides(cfg: DictConfig, algo: str) -> list[str]:
     return [
         f"env={cfg.env.name}",
         f"algo={algo}",
         f"frames={cfg.frames}",
-        f"seed={seed}",
         f"final_eval_seeds=[{','.join(str(s) for s in cfg.eval_seeds)}]",
         *cfg.overrides,
     ]
@@ -59,7 +58,7 @@ def check(cfg: DictConfig) -> None:
         if cfg[key] < 1:
             raise ConfigError(key, f"must be >= 1 (got {cfg[key]})")
     for algo in cfg.algos:
-        train_cfg = compose("train", overrides=train_overrides(cfg, algo, 0))
+        train_cfg = compose("train", overrides=train_overrides(cfg, algo))
         task, env = configs.env_config(train_cfg.env)
         configs.algo_config(train_cfg.algo, task, env)
         configs.collector_config(train_cfg.collector)
@@ -147,25 +146,19 @@ def job(cfg: DictConfig) -> None:
     def log(text: str) -> None:
         print(f"[{time.perf_counter() - started:7.0f} s] {text}", flush=True)
 
-    jobs = [(algo, seed) for algo in cfg.algos for seed in cfg.seeds]
     log(f"{len(cfg.algos)} algorithms x {len(cfg.seeds)} seeds, {cfg.frames} frames each, {cfg.parallel} at a time")
-
-    def train(item: tuple[str, int]) -> None:
-        algo, seed = item
-        run_folder = folder / "runs" / algo / f"seed{seed}"
-        if subprocess_train.is_finished(run_folder):
-            log(f"{algo} seed {seed}: reusing {run_folder}")
-            return
+    for algo in cfg.algos:  # one Hydra sweep over the seeds per algorithm, on the joblib launcher
+        runs = folder / "runs" / algo
+        for seed in cfg.seeds:
+            if subprocess_train.is_finished(runs / f"seed{seed}"):
+                log(f"{algo} seed {seed}: reusing {runs / f'seed{seed}'}")
         t0 = time.perf_counter()
-        subprocess_train.train(run_folder, train_overrides(cfg, algo, seed), f"{algo} seed {seed}")
-        metrics = json.loads((run_folder / "metrics.json").read_text())
-        log(
-            f"{algo} seed {seed}: {time.perf_counter() - t0:.0f} s; greedy return {metrics['return']:.1f}, "
-            f"collision rate {metrics.get('collision_rate', float('nan')):.2f}"
-        )
-
-    with ThreadPoolExecutor(max_workers=cfg.parallel) as pool:
-        list(pool.map(train, jobs))
+        for seed in subprocess_train.sweep(runs, train_overrides(cfg, algo), list(cfg.seeds), cfg.parallel, algo):
+            metrics = json.loads((runs / f"seed{seed}" / "metrics.json").read_text())
+            log(
+                f"{algo} seed {seed}: greedy return {metrics['return']:.1f}, "
+                f"collision rate {metrics.get('collision_rate', float('nan')):.2f} ({time.perf_counter() - t0:.0f} s)"
+            )
 
     grid = np.linspace(0, cfg.frames, GRID_POINTS + 1)[1:]
     curves: dict[str, list[dict[str, np.ndarray]]] = {}

@@ -9,7 +9,9 @@ the option's yaml lists in its defaults.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import dataclasses
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -145,13 +147,28 @@ def register(
 def typed(node: Any, schema: type, key: str) -> Any:
     """An untyped node (a study's parameters) as ``schema``'s dataclass; a wrong key or type names ``key.<k>``."""
     try:
-        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
+        value = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
     except OmegaConfBaseException as error:
         inner = getattr(error, "full_key", "") or ""
         raise ConfigError(
             f"{key}.{inner}" if inner else key, str(getattr(error, "msg", error)).splitlines()[0]
         ) from None
+    refuse_non_finite(value, key)
+    return value
 
 
-def option_names(items: Iterable[str]) -> str:
-    return ", ".join(items)
+def refuse_non_finite(value: Any, key: str) -> None:
+    """Every float in a config object (dataclasses, lists and dicts of them, nested) finite; else
+    ConfigError naming its key. NaN slips through every ``<``/``>`` range check, so it is refused here."""
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ConfigError(key, f"must be a finite number (got {value})")
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        for f in dataclasses.fields(value):
+            refuse_non_finite(getattr(value, f.name), f"{key}.{f.name}")
+    elif isinstance(value, list | tuple):
+        for k, item in enumerate(value):
+            refuse_non_finite(item, f"{key}[{k}]")
+    elif isinstance(value, dict):
+        for name, item in value.items():
+            refuse_non_finite(item, f"{key}.{name}")

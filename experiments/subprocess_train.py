@@ -1,4 +1,9 @@
-"""Training runs in their own processes: libsumo holds one simulation per process, and a crash stays contained."""
+"""Training runs of the studies and the curves, launched as Hydra jobs in their own processes.
+
+libsumo holds one simulation per process, and a crash stays contained. Several seeds of one
+configuration are one Hydra sweep (``experiments.train -m seed=...``) on Hydra's joblib launcher
+(``hydra/launcher=joblib``), ``n_jobs`` at a time: the launching is Hydra's, not ours.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +17,11 @@ def is_finished(folder: Path, checkpoint: str = "last") -> bool:
     return (folder / "metrics.json").exists() and (folder / "checkpoints" / f"{checkpoint}.pt").exists()
 
 
+def _fail(log: Path, label: str, code: int) -> None:
+    tail = log.read_text().strip().splitlines()[-5:]
+    raise RuntimeError(f"training {label} failed (exit {code}): " + " / ".join(tail))
+
+
 def train(folder: Path, overrides: list[str], label: str) -> None:
     """``python -m experiments.train OVERRIDES hydra.run.dir=FOLDER``, its output in FOLDER/train.log."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -19,5 +29,33 @@ def train(folder: Path, overrides: list[str], label: str) -> None:
     with open(folder / "train.log", "w") as log:
         done = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, check=False)
     if done.returncode != 0:
-        tail = (folder / "train.log").read_text().strip().splitlines()[-5:]
-        raise RuntimeError(f"training {label} failed (exit {done.returncode}): " + " / ".join(tail))
+        _fail(folder / "train.log", label, done.returncode)
+
+
+def sweep(folder: Path, overrides: list[str], seeds: list[int], n_jobs: int, label: str) -> list[int]:
+    """Train ``overrides`` once per seed into ``FOLDER/seed<k>/``, ``n_jobs`` at a time; finished seeds are reused.
+
+    One Hydra multirun on the joblib launcher; its output is in FOLDER/sweep.log. Returns the seeds
+    it trained."""
+    todo = [seed for seed in seeds if not is_finished(folder / f"seed{seed}")]
+    if not todo:
+        return []
+    folder.mkdir(parents=True, exist_ok=True)
+    command = [
+        sys.executable,
+        "-m",
+        "experiments.train",
+        "--multirun",
+        "hydra/launcher=joblib",
+        f"hydra.launcher.n_jobs={n_jobs}",
+        f"hydra.sweep.dir={folder}",
+        "hydra.sweep.subdir=seed${seed}",
+        f"seed={','.join(map(str, todo))}",
+        *overrides,
+        "progress=false",
+    ]
+    with open(folder / "sweep.log", "a") as log:
+        done = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, check=False)
+    if done.returncode != 0 or not all(is_finished(folder / f"seed{seed}") for seed in todo):
+        _fail(folder / "sweep.log", label, done.returncode)
+    return todo

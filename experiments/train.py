@@ -179,7 +179,9 @@ class Progress:
         self.bar.close()
 
 
-def job(cfg: DictConfig) -> None:
+def job(cfg: DictConfig) -> float:
+    """Train, save, score. Returns the best evaluation return on ``eval_seeds`` (the selection seeds, not
+    the reported ``final_eval_seeds``): the objective a Hydra sweeper such as Optuna's maximises."""
     folder = output_dir()
     task, env_cfg = configs.env_config(cfg.env)
     algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
@@ -240,6 +242,7 @@ def job(cfg: DictConfig) -> None:
     summary = ", ".join(f"{k}={v:.3f}" for k, v in metrics.items() if isinstance(v, float) and not k.endswith("_std"))
     print(f"done: {learner.frames_done} frames in {wall:.0f} s; {summary}")
     print(f"wrote {last}, {folder}/metrics.json, curve.png, logs/")
+    return float(curve.best_return)
 
 
 def main() -> None:

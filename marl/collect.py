@@ -35,6 +35,15 @@ class WithEpisodeStats:
         return TransformedEnv(self.make(), Compose(*transforms))
 
 
+def standard_start_method() -> None:
+    """Workers start by one of Python's own methods. Inside a joblib (loky) worker, such as Hydra's
+    joblib launcher runs a sweep's jobs in, the default is loky's, which cannot hand torch's shared
+    memory to a child; the platform's own default can."""
+    if multiprocessing.get_start_method(allow_none=True) == "loky":
+        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        multiprocessing.set_start_method(method, force=True)
+
+
 def make_collector(
     make: EnvMaker,
     extra_transforms: Callable[[], list[Transform]] | None,
@@ -64,6 +73,7 @@ def make_collector(
         )
         collector.update_policy_weights_(policy)
     else:
+        standard_start_method()
         collector = MultiSyncCollector(
             makers,
             policy,

@@ -64,6 +64,7 @@ class DQNConfig:
             "reward_scale",
         )
         _unit(key, self, "gamma", "eps_init", "eps_end")
+        _non_negative(key, self, "eps_frames", "init_random_frames", "grad_clip")
         if self.eps_end > self.eps_init:
             raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")
         if self.loss not in ("l2", "smooth_l1"):
@@ -111,6 +112,7 @@ class PPOConfig:
             "init_policy_scale",
         )
         _unit(key, self, "gamma", "gae_lambda")
+        _non_negative(key, self, "entropy_coeff", "critic_coeff", "grad_clip")
         if self.critic_loss not in ("smooth_l1", "l2"):
             raise ConfigError(f"{key}.critic_loss", f"must be smooth_l1 or l2 (got {self.critic_loss!r})")
         if self.minibatch_size > self.frames_per_batch:
@@ -180,6 +182,7 @@ class ValueDecompositionConfig:
             "reward_scale",
         )
         _unit(key, self, "gamma", "eps_init", "eps_end")
+        _non_negative(key, self, "eps_frames", "init_random_frames", "grad_clip")
         if self.eps_end > self.eps_init:
             raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")
         if self.value_estimator not in ("td0", "td_lambda"):
@@ -197,6 +200,13 @@ def _positive(key: str, cfg: object, *names: str) -> None:
         value = getattr(cfg, name)
         if not value > 0:
             raise ConfigError(f"{key}.{name}", f"must be > 0 (got {value})")
+
+
+def _non_negative(key: str, cfg: object, *names: str) -> None:
+    for name in names:
+        value = getattr(cfg, name)
+        if not value >= 0:
+            raise ConfigError(f"{key}.{name}", f"must be >= 0 (got {value})")
 
 
 def _unit(key: str, cfg: object, *names: str) -> None:

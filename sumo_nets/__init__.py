@@ -12,6 +12,6 @@ The PettingZoo factories for many agents are ``sumo_nets.ring_multi.parallel_env
 from gymnasium.envs.registration import register, registry
 
 if "tmarl/Ring-v0" not in registry:
-    register(id="tmarl/Ring-v0", entry_point="sumo_nets.ring.env:RingEnv", disable_env_checker=True)
+    register(id="tmarl/Ring-v0", entry_point="sumo_nets.ring.env:RingEnv")
 if "tmarl/Highway-v0" not in registry:
-    register(id="tmarl/Highway-v0", entry_point="sumo_nets.highway.env:HighwayEnv", disable_env_checker=True)
+    register(id="tmarl/Highway-v0", entry_point="sumo_nets.highway.env:HighwayEnv")

@@ -22,16 +22,29 @@ def run_cli() -> Callable[..., subprocess.CompletedProcess]:
     return _run_cli
 
 
+def _refusal(module: str, args: list[str]) -> str | None:
+    """The one line ``python -m module args`` is refused with, worked out in this process exactly as the
+    entry point does before Hydra starts (``experiments.cli.refusal``): no process start per case."""
+    import importlib
+
+    from experiments import cli, configs, schema
+
+    schema.register(*configs.schemas())
+    entry = importlib.import_module(module)
+    problem = cli.refusal(module.rsplit(".", 1)[1], entry.check, args)
+    return None if problem is None else f"error: {problem}"
+
+
 @pytest.fixture(scope="session")
 def assert_refused_in_one_line() -> Callable[[str, list[str], str, Path], None]:
-    """``check(module, overrides, start, run_dir)``: exit 2, one stderr line starting ``start``, no run dir made."""
+    """``check(module, overrides, start, run_dir)``: refused in one line starting ``start``, no run dir made.
+
+    In this process (the entry point's own pre-check); ``tests/test_cli.py`` runs the real command line
+    for a few of them, exit status and stderr included."""
 
     def check(module: str, overrides: list[str], start: str, run_dir: Path) -> None:
-        result = _run_cli(module, *overrides, f"hydra.run.dir={run_dir}")
-        assert result.returncode == 2, result.stderr
-        lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith(start), result.stderr
-        assert "Traceback" not in result.stderr + result.stdout
+        problem = _refusal(module, [*overrides, f"hydra.run.dir={run_dir}"])
+        assert problem is not None and "\n" not in problem and problem.startswith(start), problem
         assert not run_dir.exists()
 
     return check

@@ -21,8 +21,20 @@ import pytest
         (["env.action=discrete"], "env.action"),
     ],
 )
-def test_bad_config_is_one_line_naming_the_key(run_cli, overrides, key, tmp_path):
-    result = run_cli("experiments.evaluate", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
+def test_bad_config_is_one_line_naming_the_key(assert_refused_in_one_line, overrides, key, tmp_path):
+    assert_refused_in_one_line("experiments.evaluate", overrides, f"error: {key}", tmp_path / "run")
+
+
+@pytest.mark.parametrize(
+    ("module", "overrides", "key"),
+    [
+        ("experiments.evaluate", ["env.length=100"], "env.length"),
+        ("experiments.train", ["env.lenght=230"], "env.lenght"),
+        ("experiments.table", ["study.train_seeds=[]"], "study.train_seeds"),
+    ],
+)
+def test_the_command_line_exits_2_with_one_line_and_no_traceback(run_cli, module, overrides, key, tmp_path):
+    result = run_cli(module, *overrides, f"hydra.run.dir={tmp_path / 'run'}")
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {key}"), result.stderr
@@ -72,4 +84,5 @@ def test_bench_reports_both_loops_and_their_ratio(run_cli, tmp_path):
     assert result.returncode == 0, result.stderr
     bench = json.loads((tmp_path / "b" / "bench.json").read_text())
     assert bench["env_steps_per_s"] > 0 and bench["bare_libsumo_steps_per_s"] > 0
-    assert "ratio env / bare" in result.stdout
+    assert "ratio first env / bare libsumo" in result.stdout and "a second one" in result.stdout
+    assert bench["second_env_steps_per_s"] > 0 and bench["bare_traci_steps_per_s"] > 0

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 TINY = [
     "algos=[dqn,dueling_dqn]",
     "seeds=[0]",
@@ -11,6 +13,7 @@ TINY = [
 ]
 
 
+@pytest.mark.slow  # a whole study end to end: minutes on 2 cores (pytest -m slow)
 def test_curves_train_plot_summarise_and_reuse(run_cli, tmp_path):
     out = tmp_path / "curves"
     first = run_cli("experiments.curves", *TINY, f"hydra.run.dir={out}")
@@ -26,14 +29,11 @@ def test_curves_train_plot_summarise_and_reuse(run_cli, tmp_path):
     assert again.returncode == 0 and again.stdout.count("reusing") == 2
 
 
-def test_curves_refuse_bad_config_in_one_line(run_cli, tmp_path):
+def test_curves_refuse_bad_config_in_one_line(assert_refused_in_one_line, tmp_path):
     for overrides, start in (
         (["algos=[]"], "error: algos"),
         (["algos=[qmix]"], "error: env"),
         (["algos=[dqn_typo]"], "error: algo=dqn_typo"),
         (["frames=0"], "error: frames"),
     ):
-        result = run_cli("experiments.curves", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
-        assert result.returncode == 2, (overrides, result.stderr)
-        assert result.stderr.strip().startswith(start) and len(result.stderr.strip().splitlines()) == 1, result.stderr
-    assert not (tmp_path / "run").exists()
+        assert_refused_in_one_line("experiments.curves", overrides, start, tmp_path / "run")

@@ -79,7 +79,7 @@ def test_environment_vehicles_never_change_lane(backend):
             lane_before = info["lane"]
             obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
             agent_changes += info["lane"] != lane_before
-            for vid, lane, agent in zip(info["vehicle_ids"], info["vehicle_lane"], info["vehicle_is_agent"]):
+            for vid, lane, agent in zip(info["vehicle_index"], info["vehicle_lane"], info["vehicle_is_agent"]):
                 if not agent:
                     assert lanes.setdefault(vid, lane) == lane, f"{vid} changed lane"
             done = terminated or truncated

@@ -58,7 +58,7 @@ def test_on_the_line_reward_and_state_follow_the_perception() -> None:
         assert info["offset"] == line_offset(env.last_image, env.config.perception)
         assert obs == info["state"] == offset_to_state(info["offset"], env.config.num_states)
         obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
-        assert not (terminated or truncated) and info["offset"] is not None
+        assert not (terminated or truncated) and not info["line_lost"] and np.isfinite(info["offset"])
         assert -1.0 <= reward <= 1.0
         assert reward == pytest.approx(1.0 - 2.0 * abs(info["offset"]))
     assert 0.0 < info["progress"] < 0.3 and info["time"] == pytest.approx(60 / 30.0)
@@ -75,7 +75,7 @@ def test_losing_the_line_gives_minus_ten_and_ends_the_episode() -> None:
     else:
         pytest.fail("the line never left the camera's view")
     assert reward == LOST_REWARD == -10.0 and terminated and not truncated
-    assert obs == env.config.num_states and info["offset"] is None and not info["lap_complete"]
+    assert obs == env.config.num_states and info["offset"] == 0.0 and info["line_lost"] and not info["lap_complete"]
 
 
 def test_time_cap_truncates() -> None:

@@ -9,7 +9,6 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test
 import sumo_nets  # noqa: F401  (registers the Gymnasium ids)
 from sumo_nets import ring_multi
 from sumo_nets.ring import RingEnv, RingParallelEnv
-from sumo_nets.session import SimulationInUse
 from tests.subprocess_env import SubprocessParallelEnv
 
 SHORT = {"warmup_s": 5.0, "horizon_s": 20.0}
@@ -74,15 +73,6 @@ def test_observation_is_normalised_speed_relative_speed_gap(env):
     np.testing.assert_allclose(obs, expected, rtol=1e-5)
     assert reward == pytest.approx(info["speeds"].mean() - 0.1 * abs(info["accel"]))
     assert env.state().shape == (44,)
-
-
-def test_second_live_env_fails_clearly_and_close_frees_the_simulation(env):
-    with pytest.raises(SimulationInUse, match="one simulation per process"):
-        RingEnv()
-    env.close()
-    other = RingEnv(**SHORT)
-    other.reset(seed=0)
-    other.close()
 
 
 @pytest.mark.parametrize("action", [np.array([1.5], np.float32), np.array([np.nan]), np.array([0.1, 0.2])])

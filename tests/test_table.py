@@ -17,6 +17,7 @@ DROP = [
 ]
 
 
+@pytest.mark.slow  # a whole study end to end: minutes on 2 cores (pytest -m slow)
 def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     result = run_cli(
         "experiments.table",
@@ -55,7 +56,5 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
         (["study.train_seeds=[]"], "error: study.train_seeds: needs seeds >= 0"),
     ],
 )
-def test_bad_table_config_gets_one_line(run_cli, overrides, start, tmp_path):
-    result = run_cli("experiments.table", *overrides, f"hydra.run.dir={tmp_path}")
-    assert result.returncode == 2 and result.stderr.strip().startswith(start), result.stderr
-    assert "Traceback" not in result.stderr
+def test_bad_table_config_gets_one_line(assert_refused_in_one_line, overrides, start, tmp_path):
+    assert_refused_in_one_line("experiments.table", overrides, start, tmp_path / "run")

@@ -50,12 +50,8 @@ def test_tiny_table_writes_results_and_plots(run_cli, tmp_path: Path) -> None:
         ("study.seed=-1", "study.seed"),
     ],
 )
-def test_bad_value_is_one_line_naming_the_key(run_cli, override: str, key: str, tmp_path: Path) -> None:
-    result = run_cli("experiments.table", "env=consensus", override, f"hydra.run.dir={tmp_path / 'run'}")
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {key}"), result.stderr
-    assert not (tmp_path / "run").exists()
+def test_bad_value_is_one_line_naming_the_key(assert_refused_in_one_line, override: str, key: str, tmp_path: Path):
+    assert_refused_in_one_line("experiments.table", ["env=consensus", override], f"error: {key}", tmp_path / "run")
 
 
 def test_a_failed_training_run_leaves_the_row_not_trained(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

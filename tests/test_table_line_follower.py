@@ -49,9 +49,6 @@ def test_tiny_tables_write_results_and_plots(run_cli, tmp_path):
         ("study.converge_run=0", "study.converge_run"),
     ],
 )
-def test_bad_value_is_one_line_naming_the_key(run_cli, override, key, tmp_path):
-    result = run_cli("experiments.table", "env=line_follower", override, f"hydra.run.dir={tmp_path / 'run'}")
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {key}"), result.stderr
-    assert not (tmp_path / "run").exists()
+def test_bad_value_is_one_line_naming_the_key(assert_refused_in_one_line, override, key, tmp_path):
+    overrides = ["env=line_follower", override]
+    assert_refused_in_one_line("experiments.table", overrides, f"error: {key}", tmp_path / "run")

@@ -50,6 +50,7 @@ def test_summary_gap_counts_only_episodes_where_both_arrived():
     assert summarise([]) is None
 
 
+@pytest.mark.slow  # a whole study end to end: minutes on 2 cores (pytest -m slow)
 def test_table_writes_rows_beside_the_seed_and_both_plots(run_cli, tmp_path: Path):
     result = run_cli("experiments.table", "env=rendezvous", "study.random_starts=2", f"hydra.run.dir={tmp_path}")
     assert result.returncode == 0, result.stderr
@@ -70,11 +71,6 @@ def test_table_writes_rows_beside_the_seed_and_both_plots(run_cli, tmp_path: Pat
 
 
 @pytest.mark.parametrize("key", ["random_starts", "seed"])
-def test_negative_value_is_one_line_naming_the_key(run_cli, key: str, tmp_path: Path):
-    run_dir = tmp_path / "run"
-    result = run_cli("experiments.table", "env=rendezvous", f"study.{key}=-1", f"hydra.run.dir={run_dir}")
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: study.{key}"), result.stderr
-    assert "Traceback" not in result.stderr + result.stdout
-    assert not run_dir.exists()
+def test_negative_value_is_one_line_naming_the_key(assert_refused_in_one_line, key: str, tmp_path: Path):
+    overrides = ["env=rendezvous", f"study.{key}=-1"]
+    assert_refused_in_one_line("experiments.table", overrides, f"error: study.{key}", tmp_path / "run")

@@ -110,11 +110,8 @@ def test_resume_continues_the_frame_counter(run_cli, trained, tmp_path):
         (["collector.workers=0"], "error: collector.workers: must be >= 1"),
     ],
 )
-def test_bad_training_overrides_get_one_line(run_cli, overrides, start, tmp_path):
-    result = run_cli("experiments.train", *overrides, f"hydra.run.dir={tmp_path / 'run'}")
-    assert result.returncode == 2
-    assert result.stderr.strip().startswith(start), result.stderr
-    assert "Traceback" not in result.stderr
+def test_bad_training_overrides_get_one_line(assert_refused_in_one_line, overrides, start, tmp_path):
+    assert_refused_in_one_line("experiments.train", overrides, start, tmp_path / "run")
 
 
 def test_multirun_sweeps_algorithms(run_cli, tmp_path):

@@ -9,6 +9,7 @@ from robots.warehouse import (
     AISLE,
     DEFAULT_MAP,
     GOAL,
+    KIND_NAMES,
     SHELF,
     GridMap,
     WarehouseConfig,
@@ -72,7 +73,8 @@ def test_gymnasium_api():
     assert env.observation_space.n == 26 * 26 == 676 and env.action_space.n == 4
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs) and obs == info["cell"][0] * 26 + info["cell"][1]
-    assert info["kind"] == "aisle" and info["steps"] == 0 and not info["reached_goal"] and not info["hit_shelf"]
+    assert KIND_NAMES[info["kind"]] == "aisle" and info["steps"] == 0
+    assert not info["reached_goal"] and not info["hit_shelf"]
 
 
 def test_registered_id_and_ansi_render():
@@ -100,17 +102,17 @@ def test_shelf_goal_and_aisle_moves():
     env.reset(options={"start": (13, 15)})
     obs, reward, terminated, truncated, info = env.step(LEFT)
     assert (obs, reward, terminated, truncated) == (13 * 26 + 14, -1.0, False, False)
-    assert info["cell"] == (13, 14) and info["kind"] == "aisle" and info["steps"] == 1
+    assert info["cell"] == (13, 14) and KIND_NAMES[info["kind"]] == "aisle" and info["steps"] == 1
     obs, reward, terminated, truncated, info = env.step(UP)  # (12, 14): an end rack
     assert (obs, reward, terminated, truncated) == (12 * 26 + 14, -100.0, True, False)
-    assert info["hit_shelf"] and info["kind"] == "shelf" and not info["reached_goal"]
+    assert info["hit_shelf"] and KIND_NAMES[info["kind"]] == "shelf" and not info["reached_goal"]
     with pytest.raises(RuntimeError, match="call reset"):
         env.step(UP)
 
     env.reset(options={"start": (1, 13)})
     obs, reward, terminated, truncated, info = env.step(UP)
     assert (obs, reward, terminated, truncated) == (13, 100.0, True, False)
-    assert info["reached_goal"] and info["kind"] == "goal" and info["goal_distance"] == 0
+    assert info["reached_goal"] and KIND_NAMES[info["kind"]] == "goal" and info["goal_distance"] == 0
 
 
 def test_rewards_come_from_the_config():

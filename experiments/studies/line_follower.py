@@ -151,7 +151,7 @@ class EpisodeRecorder(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        if info["offset"] is not None:
+        if not info["line_lost"]:
             self._offsets.append(abs(info["offset"]))
         if terminated or truncated:
             offset = float(np.mean(self._offsets)) if self._offsets else math.nan

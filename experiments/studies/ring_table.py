@@ -58,6 +58,7 @@ class RingTableSchema:
     eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     checkpoint: str = "best"  # best: best evaluation return during training (seeds 1000+); or last
     train_overrides: list[str] = field(default_factory=list)  # applied to every training run
+    parallel: int = 1  # training runs at once (Hydra's joblib launcher); each uses collector.workers cores
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
 
 
@@ -74,6 +75,8 @@ def check(table: DictConfig) -> None:
     cfg = typed(table.study, RingTableSchema, "study")
     configs.seeds(cfg.train_seeds, "study.train_seeds")
     configs.seeds(cfg.eval_seeds, "study.eval_seeds")
+    if cfg.parallel < 1:
+        raise ConfigError("study.parallel", f"must be >= 1 (got {cfg.parallel})")
     if cfg.checkpoint not in CHECKPOINTS:
         raise ConfigError("study.checkpoint", f"must be one of {', '.join(CHECKPOINTS)} (got {cfg.checkpoint!r})")
     if not cfg.rows:
@@ -135,27 +138,30 @@ class Table:
         runs = self.evaluate(task, env_cfg, policy, name, plot=True)
         return [dict(r, seed=s) for r, s in zip(runs, self.eval_seeds)]
 
-    def train(self, name: str, row: Any, seed: int) -> Path:
-        """One training run in its own process (libsumo: one simulation per process); reused when finished."""
-        folder = self.folder / "runs" / name / f"seed{seed}"
-        checkpoint = folder / "checkpoints" / f"{self.cfg.checkpoint}.pt"
-        if subprocess_train.is_finished(folder, self.cfg.checkpoint):
-            self.log(f"{name} seed {seed}: reusing {folder}")
-            return checkpoint
+    def train(self, name: str, row: Any) -> Path:
+        """Every training seed, each in its own process (one Hydra sweep), ``parallel`` at a time; reused when
+        finished. Returns the row's runs folder (``seed<k>/`` in it)."""
+        folder = self.folder / "runs" / name
+        for seed in self.cfg.train_seeds:
+            if subprocess_train.is_finished(folder / f"seed{seed}", self.cfg.checkpoint):
+                self.log(f"{name} seed {seed}: reusing {folder / f'seed{seed}'}")
         started = time.perf_counter()
         overrides = [
             *train_overrides(row, self.cfg),
-            f"seed={seed}",
             f"final_eval_seeds=[{','.join(str(s) for s in self.eval_seeds)}]",  # metrics.json: the last policy
         ]
-        subprocess_train.train(folder, overrides, f"{name} seed {seed}")
-        self.log(f"{name} seed {seed}: trained {row.frames} frames in {time.perf_counter() - started:.0f} s")
-        return checkpoint
+        trained = subprocess_train.sweep(folder, overrides, list(self.cfg.train_seeds), self.cfg.parallel, name)
+        if trained:
+            self.log(
+                f"{name} seeds {trained}: trained {row.frames} frames each in {time.perf_counter() - started:.0f} s"
+            )
+        return folder
 
     def learner(self, name: str, row: Any) -> list[dict[str, Any]]:
         runs = []
+        folder = self.train(name, row)
         for k, seed in enumerate(self.cfg.train_seeds):
-            checkpoint = self.train(name, row, seed)
+            checkpoint = folder / f"seed{seed}" / "checkpoints" / f"{self.cfg.checkpoint}.pt"
             task, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
             payload = learned.load_checkpoint(str(checkpoint), task.identity(env_cfg))
             policy, _ = learned.policy_from_checkpoint(payload, task.env_source(env_cfg))

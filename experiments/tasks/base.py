@@ -22,6 +22,7 @@ from torchrl.envs import EnvBase, GymWrapper
 
 from controllers import PerAgent, Policy
 from controllers.errors import ConfigError
+from experiments.schema import refuse_non_finite
 from marl import EnvSource, LearnedPolicy, caps, pettingzoo_env
 from marl.model import AgentModel
 
@@ -72,6 +73,7 @@ class Task:
         cfg = OmegaConf.to_object(node) if isinstance(node, DictConfig) else node
         if type(cfg) is not self.schema:
             raise ConfigError("env.name", f"{cfg.name} is its own env group option: use env={cfg.name}")
+        refuse_non_finite(cfg, "env")
         try:
             self.check(cfg)
         except ConfigError as error:

@@ -21,7 +21,7 @@ class HighwayTrajectory:
 
     step_length: float
     times: list[float] = field(default_factory=list)
-    ids: list[list[str]] = field(default_factory=list)
+    ids: list[np.ndarray] = field(default_factory=list)  # each vehicle's number in the episode
     x: list[np.ndarray] = field(default_factory=list)
     lane: list[np.ndarray] = field(default_factory=list)  # 1 right, 2 left
     speed: list[np.ndarray] = field(default_factory=list)
@@ -29,7 +29,7 @@ class HighwayTrajectory:
 
     def record(self, info: dict[str, Any]) -> None:
         self.times.append(info["time"])
-        self.ids.append(info["vehicle_ids"])
+        self.ids.append(info["vehicle_index"])
         self.x.append(info["vehicle_x"])
         self.lane.append(info["vehicle_lane"])
         self.speed.append(info["vehicle_speed"])

@@ -28,8 +28,9 @@ class HighwayEncoder:
         self.scene = Scene(vehicle_length)
         self._episode, self._last = -1, {}
 
-    def __call__(self, ns: int, episode: int, time: float, ids: list[str], x: np.ndarray, *rest) -> Messages:
+    def __call__(self, ns: int, episode: int, time: float, index: np.ndarray, x: np.ndarray, *rest) -> Messages:
         lane, speed, is_agent = rest
+        ids = [int(i) for i in np.asarray(index)]
         if episode != self._episode:
             self._episode, self._last = episode, {}
         speeds = np.asarray(speed, dtype=float).tolist()
@@ -45,7 +46,7 @@ class HighwayEncoder:
         message = {
             "episode": episode,
             "time": time,
-            "id": list(ids),
+            "id": [f"vehicle_{i}" for i in ids],  # the episode's vehicle numbers (agents first)
             "x": x.tolist(),
             "y": y.tolist(),
             "position": x.tolist(),
@@ -79,7 +80,7 @@ class HighwayTap(NoTap):
         shared = self._shared(info)
         if not shared:
             return
-        vehicles = (shared["vehicle_ids"], shared["vehicle_x"], shared["vehicle_lane"], shared["vehicle_speed"])
+        vehicles = (shared["vehicle_index"], shared["vehicle_x"], shared["vehicle_lane"], shared["vehicle_speed"])
         self.recorder.call(
             self._key, ns, self.recorder.episode, float(shared["time"]), *vehicles, shared["vehicle_is_agent"]
         )
@@ -93,7 +94,7 @@ def highway_metrics(recording: Recording) -> tuple[dict[str, Any], HighwayTrajec
         extra[m["episode"]].append(
             {
                 "time": m["time"],
-                "vehicle_ids": m["id"],
+                "vehicle_index": np.array([int(name.rsplit("_", 1)[1]) for name in m["id"]], dtype=np.int64),
                 "vehicle_x": np.asarray(m["position"], dtype=float),
                 "vehicle_lane": np.asarray(m["lane"], dtype=int),
                 "vehicle_speed": np.asarray(m["speed"], dtype=float),

@@ -1,9 +1,14 @@
 """``experiments.bench env=ring``: RingEnv's steps/s against a bare libsumo loop doing the same simulation work.
 
-Both loops run in this process on the same scenario files: 22 vehicles, and for every human
-every step SUMO's IDM speed (getFollowSpeed) plus Gaussian noise, commanded with setSpeed. The
-bare loop has none of the env's work (observations, reward, info, the AV fail-safe). Both
-first run ``warmup_steps`` untimed steps; the AV holds its speed (acceleration 0) throughout.
+All loops run on the same scenario files: 22 vehicles, and for every human every step SUMO's IDM
+speed (getFollowSpeed) plus Gaussian noise, commanded with setSpeed. The bare loop has none of
+the env's work (observations, reward, info, the AV fail-safe). Each first runs ``warmup_steps``
+untimed steps; the AV holds its speed (acceleration 0) throughout. Also timed:
+
+- a second RingEnv in the same process, while the first holds libsumo: it runs in a worker
+  process (``sumo_nets.hosting``);
+- the bare loop over TraCI with a labelled connection, the other way to hold several simulations
+  in one process (fewer steps: it is slow).
 """
 
 from __future__ import annotations
@@ -17,14 +22,22 @@ import numpy as np
 from omegaconf import DictConfig
 
 from sumo_nets.ring import RingConfig, RingEnv
+from sumo_nets.sumo_home import sumo_binary
 
 TARGET_RATIO = 0.5
+TRACI_STEPS = 500  # TraCI makes a socket round trip per call: a short run tells its rate
 
 
-def bench_env(ring: RingConfig, steps: int, warmup_steps: int, seed: int) -> float:
+def bench_env(ring: RingConfig, steps: int, warmup_steps: int, seed: int, second: bool = False) -> float:
+    """RingEnv.step's rate; with ``second``, of a second env while a first one holds this process's libsumo."""
+    holder = RingEnv(ring) if second else None
+    if holder is not None:
+        holder.reset(seed=seed)
     env = RingEnv(ring)
     try:
         env.reset(seed=seed)
+        if second and not env.task.remote:
+            raise RuntimeError("the second RingEnv did not go to a worker process")
         action = np.zeros(1, dtype=np.float32)
         for _ in range(warmup_steps):
             env.step(action)
@@ -34,17 +47,28 @@ def bench_env(ring: RingConfig, steps: int, warmup_steps: int, seed: int) -> flo
         return steps / (time.perf_counter() - start)
     finally:
         env.close()
+        if holder is not None:
+            holder.close()
 
 
-def bench_bare(ring: RingConfig, steps: int, warmup_steps: int, seed: int) -> float:
-    """A hand-written libsumo loop: the same vehicles, IDM plus noise, nothing else."""
+def bench_bare(ring: RingConfig, steps: int, warmup_steps: int, seed: int, traci_label: str | None = None) -> float:
+    """A hand-written loop: the same vehicles, IDM plus noise, nothing else; on libsumo, or over a
+    TraCI connection labelled ``traci_label``."""
     probe = RingEnv(ring)  # only to build the very same scenario files and vehicle ids
     files, ids, av = probe.simulation.files(ring.length), list(probe.simulation.ids), "av_0"
     probe.close()
-    libsumo.start(["sumo", "-c", str(files.sumocfg), "--no-step-log", "true", "--no-warnings", "true"])
+    args = ["-c", str(files.sumocfg), "--no-step-log", "true", "--no-warnings", "true"]
+    if traci_label is None:
+        libsumo.start(["sumo", *args])
+        sim: Any = libsumo
+    else:
+        import traci
+
+        traci.start([str(sumo_binary("sumo")), *args], label=traci_label)
+        sim = traci.getConnection(traci_label)
     try:
-        libsumo.simulationStep()
-        vehicle = libsumo.vehicle
+        sim.simulationStep()
+        vehicle = sim.vehicle
         for vid in ids:
             vehicle.setSpeedMode(vid, 32)
         rng = np.random.default_rng(seed)
@@ -69,24 +93,32 @@ def bench_bare(ring: RingConfig, steps: int, warmup_steps: int, seed: int) -> fl
                     vid, speed[vid], gaps[i] - ring.human.s0, speed[leader[i]], ring.human.decel, leader[i]
                 )
                 vehicle.setSpeed(vid, max(0.0, v + noise[i] * dt))
-            libsumo.simulationStep()
+            sim.simulationStep()
         return steps / (time.perf_counter() - start)
     finally:
-        libsumo.close()
+        sim.close()
 
 
 def run(ring: RingConfig, cfg: DictConfig) -> dict[str, Any]:
     print(f"timing {cfg.steps} steps of each loop on the {ring.length:g} m ring with {ring.num_vehicles} vehicles ...")
     env_rate = bench_env(ring, cfg.steps, cfg.warmup_steps, cfg.seed)
+    second_rate = bench_env(ring, cfg.steps, cfg.warmup_steps, cfg.seed, second=True)
     bare_rate = bench_bare(ring, cfg.steps, cfg.warmup_steps, cfg.seed)
+    traci_steps = max(1, min(cfg.steps, TRACI_STEPS))
+    traci_rate = bench_bare(ring, traci_steps, min(cfg.warmup_steps, TRACI_STEPS), cfg.seed, traci_label="bench")
     result = {
         "env_steps_per_s": env_rate,
+        "second_env_steps_per_s": second_rate,
         "bare_libsumo_steps_per_s": bare_rate,
+        "bare_traci_steps_per_s": traci_rate,
         "ratio": env_rate / bare_rate,
         "target_ratio": TARGET_RATIO,
         "steps": cfg.steps,
+        "traci_steps": traci_steps,
     }
-    print(f"  RingEnv.step           {env_rate:9.0f} steps/s")
-    print(f"  bare libsumo loop      {bare_rate:9.0f} steps/s")
-    print(f"  ratio env / bare       {result['ratio']:9.2f}   (target >= {TARGET_RATIO})")
+    print(f"  RingEnv.step, the first simulation   {env_rate:9.0f} steps/s  (libsumo, this process)")
+    print(f"  RingEnv.step, a second one           {second_rate:9.0f} steps/s  (libsumo in a worker process)")
+    print(f"  bare libsumo loop                    {bare_rate:9.0f} steps/s")
+    print(f"  bare loop over TraCI ({traci_steps} steps)    {traci_rate:9.0f} steps/s  (a labelled connection)")
+    print(f"  ratio first env / bare libsumo       {result['ratio']:9.2f}   (target >= {TARGET_RATIO})")
     return result

@@ -16,7 +16,9 @@ the seed's map ``p = a / (num_actions − 1) · 2 − 1``, left wheel ``base −
 the robot's limit, for continuous controllers such as PID.
 
 ``info`` carries the physical quantities (offset, pose, time, lap progress, the ground-truth
-distance to the line), so hand-written controllers never need the camera or the physics.
+distance to the line), so hand-written controllers never need the camera or the physics. It
+holds finite numbers only: while the line is lost ``offset`` is 0 and ``line_lost`` True;
+``lap_time`` is 0 until ``lap_complete``.
 """
 
 from __future__ import annotations
@@ -247,7 +249,7 @@ class LineFollowerEnv(gym.Env):
 
     def _info(self, offset: float | None, lap_complete: bool) -> dict[str, Any]:
         return {
-            "offset": offset,
+            "offset": 0.0 if offset is None else offset,  # info holds finite numbers: see line_lost
             "line_lost": offset is None,
             "state": offset_to_state(offset, self.config.num_states),
             "pose": self.robot.pose,
@@ -256,7 +258,7 @@ class LineFollowerEnv(gym.Env):
             "arc_position": self._arc,
             "progress": self._travelled / self.track.length,
             "lap_complete": lap_complete,
-            "lap_time": self._lap_time if lap_complete else None,
+            "lap_time": self._lap_time if lap_complete and self._lap_time is not None else 0.0,  # see lap_complete
             "distance_to_line": self.distance_to_line(),
         }
 
@@ -284,8 +286,9 @@ def run_episode(env: LineFollowerEnv, policy: LinePolicy, seed: int | None = Non
 
     ``mean_abs_offset`` is over the frames where the line is seen (NaN if none),
     ``mean_distance_to_line``/``max_distance_to_line`` (m) over every frame after the start;
-    ``lap_time`` (s) is None without a lap. Also ``steps``, ``line_lost``, ``truncated``,
-    ``return`` (summed reward) and ``progress`` (laps travelled).
+    ``lap_time`` (s) is None without a lap (``info`` has 0 there, and ``lap_complete`` False).
+    Also ``steps``, ``line_lost``, ``truncated``, ``return`` (summed reward) and ``progress``
+    (laps travelled).
     """
     obs, info = env.reset(seed=seed)
     policy.reset()
@@ -298,12 +301,12 @@ def run_episode(env: LineFollowerEnv, policy: LinePolicy, seed: int | None = Non
         steps += 1
         total += reward
         distances.append(info["distance_to_line"])
-        if info["offset"] is not None:
+        if not info["line_lost"]:
             offsets.append(abs(info["offset"]))
     return {
         "mean_abs_offset": _mean(offsets),
         "lap_complete": bool(info["lap_complete"]),
-        "lap_time": info["lap_time"],
+        "lap_time": info["lap_time"] if info["lap_complete"] else None,
         "steps": steps,
         "line_lost": bool(info["line_lost"]),
         "truncated": bool(truncated),

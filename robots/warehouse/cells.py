@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 SHELF, AISLE, GOAL = 0, 1, 2  # cell kinds, as stored in ``GridMap.cells``
-KIND_NAMES = ("shelf", "aisle", "goal")  # indexed by kind; ``info["kind"]`` is one of these
+KIND_NAMES = ("shelf", "aisle", "goal")  # indexed by kind: ``info["kind"]`` is the index (info holds numbers)
 SYMBOLS = {"#": SHELF, ".": AISLE, "G": GOAL}  # map character -> kind
 CHARS = {kind: char for char, kind in SYMBOLS.items()}  # kind -> map character
 ALLOWED = "'#' shelf, '.' aisle, 'G' goal"  # for error messages

@@ -164,7 +164,7 @@ class WarehouseEnv(gym.Env):
         kind = self.grid.kind(self._cell)
         return {
             "cell": self._cell,
-            "kind": KIND_NAMES[kind],
+            "kind": int(kind),  # SHELF, AISLE or GOAL; its name is KIND_NAMES[kind]
             "steps": self._steps,
             "reached_goal": kind == GOAL,
             "hit_shelf": kind == SHELF,

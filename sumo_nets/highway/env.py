@@ -11,6 +11,7 @@ import numpy as np
 from controllers.errors import ConfigError
 from sumo_nets.highway.config import HighwayConfig
 from sumo_nets.highway.task import HighwayTask
+from sumo_nets.hosting import HostedTask
 
 
 class HighwayEnv(gym.Env):
@@ -25,7 +26,7 @@ class HighwayEnv(gym.Env):
                 "num_agents",
                 f"HighwayEnv has exactly 1 agent (got {cfg.num_agents}); use the highway_multi ParallelEnv",
             )
-        self.task = HighwayTask(cfg)
+        self.task = HostedTask(HighwayTask, cfg)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
 

@@ -81,6 +81,9 @@ class HighwayEnvRoad:
     def _position(self, lane: int, x_front: float) -> np.ndarray:
         return self.road.network.get_lane(self._lane_id(lane)).position(x_front - self.cfg.vehicle_length / 2, 0.0)
 
+    def runs_here(self) -> bool:
+        return True  # highway-env is pure Python: any number per process
+
     def reset(
         self,
         agents: list[Placement],

@@ -13,6 +13,7 @@ import numpy as np
 
 from sumo_nets.highway.config import HighwayConfig
 from sumo_nets.highway.task import HighwayTask
+from sumo_nets.hosting import HostedTask
 from sumo_nets.parallel import TaskParallelEnv
 
 
@@ -21,7 +22,7 @@ class HighwayParallelEnv(TaskParallelEnv):
 
     def __init__(self, config: HighwayConfig | None = None, **overrides: Any) -> None:
         cfg = replace(config or HighwayConfig(num_agents=3), **overrides)
-        task = HighwayTask(cfg)
+        task = HostedTask(HighwayTask, cfg)
         super().__init__(task, list(task.agents))
 
     def _rewards(self, agents: list[str], reward: Any) -> dict[str, float]:

@@ -35,6 +35,10 @@ class SumoHighway:
         self._t0 = 0.0
         self._scratch: Path | None = None  # this process's per-episode route file lives here
 
+    def runs_here(self) -> bool:
+        """Whether this process's libsumo simulation is free, or already this one's."""
+        return self._session.free()
+
     def files(self) -> HighwayFiles:
         c, p = self.cfg, self.cfg.profile
         return build_highway(

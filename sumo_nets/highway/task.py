@@ -63,6 +63,8 @@ class HighwayTask:
             return traffic.draw_drivers(cfg.profile, 1, inflow_rng)[0]
 
         self.state = self.backend.reset(agents, vehicles, drivers, draw, int(rng.integers(2**31 - 1)))
+        self.vehicle_names: list[str] = []  # index -> the simulator's id, this episode (agents first)
+        self._vehicle_index: dict[str, int] = {}
         self.steps = 0
         self.targets = [p.lane for p in agents]
         self.collisions = np.zeros(len(agents), dtype=np.int64)
@@ -95,6 +97,10 @@ class HighwayTask:
                 f"({', '.join(f'{i} {name}' for i, name in enumerate(ACTIONS))}), got {action!r}"
             )
         return int(index[0])
+
+    def runs_here(self) -> bool:
+        """Whether the backend can simulate in this process now (libsumo's one simulation is free)."""
+        return self.backend.runs_here()
 
     def global_state(self) -> np.ndarray:
         """Every agent's observation, in agent order: what a centralised critic or mixer sees."""
@@ -133,11 +139,19 @@ class HighwayTask:
         self._obs = np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
         return self._obs
 
+    def _indices(self, ids: list[str]) -> np.ndarray:
+        """Each vehicle's number in this episode, given in order of first appearance (info holds numbers only)."""
+        for vid in ids:
+            if vid not in self._vehicle_index:
+                self._vehicle_index[vid] = len(self.vehicle_names)
+                self.vehicle_names.append(vid)
+        return np.array([self._vehicle_index[vid] for vid in ids], dtype=np.int64)
+
     def _infos(self, views: list[tuple[np.ndarray, float, float]]) -> list[dict[str, Any]]:
         s = self.state
         shared = {
             "time": s.time,
-            "vehicle_ids": list(s.ids),
+            "vehicle_index": self._indices(s.ids),
             "vehicle_x": s.x.copy(),
             "vehicle_lane": s.lane + 1,
             "vehicle_speed": s.speed.copy(),

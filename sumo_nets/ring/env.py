@@ -8,6 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sumo_nets.hosting import HostedTask
 from sumo_nets.ring.config import RingConfig
 from sumo_nets.ring.simulation import RingSimulation
 from sumo_nets.ring.task import RingTask
@@ -22,7 +23,7 @@ class RingEnv(gym.Env):
         cfg = replace(config or RingConfig(), **overrides)
         if cfg.num_avs != 1:
             raise ValueError(f"num_avs: RingEnv has exactly 1 AV (got {cfg.num_avs}); use the ring_multi ParallelEnv")
-        self.task = RingTask(cfg)
+        self.task = HostedTask(RingTask, cfg)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
+from sumo_nets.hosting import HostedTask
 from sumo_nets.parallel import TaskParallelEnv
 from sumo_nets.ring.config import RingConfig
 from sumo_nets.ring.simulation import RingSimulation
@@ -19,7 +20,7 @@ class RingParallelEnv(TaskParallelEnv):
 
     def __init__(self, config: RingConfig | None = None, **overrides: Any) -> None:
         cfg = replace(config or RingConfig(num_avs=3), **overrides)
-        super().__init__(RingTask(cfg), [f"av_{k}" for k in range(cfg.num_avs)])
+        super().__init__(HostedTask(RingTask, cfg), [f"av_{k}" for k in range(cfg.num_avs)])
 
     @property
     def simulation(self) -> RingSimulation:

@@ -65,6 +65,10 @@ class RingSimulation:
 
     # -- lifecycle -------------------------------------------------------------------------
 
+    def runs_here(self) -> bool:
+        """Whether this process's libsumo simulation is free, or already this one's."""
+        return self._session.free()
+
     def add_listener(self, listener: StepListener) -> None:
         """Call ``listener(state)`` after every SUMO step, warm-up included (plots, recordings)."""
         self._listeners.append(listener)

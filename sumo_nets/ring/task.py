@@ -107,6 +107,10 @@ class RingTask:
             raise ValueError(f"action: acceleration must be one number in [-{bound}, {bound}] m/s^2, got {action!r}")
         return float(value[0])
 
+    def runs_here(self) -> bool:
+        """Whether this process's libsumo is free for this task (``sumo_nets.hosting``)."""
+        return self.sim.runs_here()
+
     def global_state(self) -> np.ndarray:
         return np.clip(global_state(self.sim.state, self.cfg), self.state_space.low, self.state_space.high)
 

@@ -7,6 +7,7 @@ train_seeds: [0, 1, 2]
 eval_seeds: [0, 1, 2]
 checkpoint: best     # best: best evaluation return during training (seeds 1000+); or last
 train_overrides: []  # applied to every training run
+parallel: 1          # training runs at once (Hydra's joblib launcher); each uses 2 collector workers
 protocol:
   override_s: 300.0
   control_s: 300.0

@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: copied from CleanRL's published DQN settings (no search here). A search: docs/sweeps.md.
 # CleanRL's DQN settings for CartPole-v1 (SPEC.md), on the same learner.
 algo:
   num_cells: [120, 84]

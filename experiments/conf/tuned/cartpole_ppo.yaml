@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: copied from CleanRL's published PPO settings (no search here). A search: docs/sweeps.md.
 # CleanRL's PPO settings for CartPole-v1 (SPEC.md), on the same learner.
 algo:
   num_cells: [64, 64]

@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: the thesis' table 3.4, plus a reward scale set by hand (no search). A search: docs/sweeps.md.
 # Seed 004, table 3.4: MLP (256, 256, 256), replay 100k, gamma 0.99, batch 128, lr 1e-4, a
 # gradient step every 4 frames, the target network copied every 1000 frames (= 250 gradient
 # steps). Exploration as Stable Baselines 2's DQN defaults, which the seed used: epsilon 1 ->

@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: the line-follower paper's table 1 (no search). A search: docs/sweeps.md.
 # Seed 002, table 1, the 7 x 7 row: epsilon 0.01, alpha 0.4 -> 0.05, gamma 0.9.
 algo:
   lr: 0.4

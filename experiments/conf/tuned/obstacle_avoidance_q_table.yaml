@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: by hand, a few trial runs (no search). A search: docs/sweeps.md.
 # Seed 003's avoidance Q-learning as the consensus table uses it (experiments/table_consensus.py):
 # alpha 0.3, gamma 0.5, epsilon 1 -> 0.1 over 70% of 500 episodes.
 frames: 100000

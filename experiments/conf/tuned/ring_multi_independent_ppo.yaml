@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: by hand, from ring_ppo (no search). A search: docs/sweeps.md.
 # PPO for the 3 AVs of env=ring_multi, with the single-agent ring PPO's tuning (tuned/ring_ppo.yaml:
 # gamma 0.999 and gae_lambda 1.0 for the slow waves, reward centering, training after the 300 s
 # IDM warm-up the evaluation uses). A batch of 12000 frames holds 36000 agent steps.

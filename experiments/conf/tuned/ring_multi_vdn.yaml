@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: by hand, trial runs (no search). A search: docs/sweeps.md.
 # Value decomposition for the 3 AVs of env=ring_multi. Three accelerations {-1, 0, +1} m/s^2
 # (discrete_levels=3): with the seed's {-1, +1} an AV cannot hold a speed, only alternate.
 # Training starts after the 300 s IDM warm-up the evaluation uses; rewards are scaled by 0.1

@@ -1,4 +1,5 @@
 # @package _global_
+# Chosen: by hand, trial runs described below (no search). A search: docs/sweeps.md.
 # PPO for one AV on the ring, tuned here (README, "Training on the ring"). The seed's lr 1e-6 and
 # (512, 512, 512) MLP learn nothing in budgets this machine allows. What mattered:
 # - gae_lambda 1.0 with gamma 0.999: the AV's effect on the waves shows up tens of seconds

@@ -1,0 +1,35 @@
+"""The client examples (examples/) run as a user runs them, with tiny budgets."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def run(script: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, timeout=600)
+
+
+def test_sb3_ppo_trains_on_the_ring_with_an_eval_callback():
+    budget = ["--timesteps", "512", "--n-steps", "128", "--eval-every", "256", "--horizon-s", "10"]
+    result = run("sb3_ppo_ring.py", *budget)
+    assert result.returncode == 0, result.stderr
+    assert "trained 512 steps; last evaluation return" in result.stdout
+
+
+def test_torchrl_pettingzoo_wrapper_takes_the_multi_av_ring():
+    result = run("torchrl_pettingzoo_ring.py", "--steps", "30")
+    assert result.returncode == 0, result.stderr
+    assert "group ['av']: 30 steps, reward shape (30, 3, 1)" in result.stdout
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_gymnasium_vector_env_over_the_ring(mode):
+    result = run("gymnasium_vector_ring.py", "--envs", "3", "--mode", mode, "--steps", "30")
+    assert result.returncode == 0, result.stderr
+    assert f"3 rings ({mode}): 30 steps each" in result.stdout
