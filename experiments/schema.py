@@ -58,6 +58,9 @@ class TrainSchema:
     final_eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # for metrics.json
     checkpoint_every: int = 50_000  # frames between periodic checkpoints
     progress: bool = True
+    # End training at the first check (every callback: a learner's logged block) where the task
+    # counts its greedy policy as solved (Task.solved: every warehouse path a shortest one).
+    stop_when_solved: bool = False
 
 
 @dataclass

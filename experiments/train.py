@@ -25,11 +25,11 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from controllers.errors import ConfigError
-from experiments import configs, plots
+from experiments import configs, plots, tasks
 from experiments.cli import output_dir, run
 from experiments.learned import load_checkpoint
 from experiments.tasks import Task
-from marl import Learner, make_learner
+from marl import Learner, StopTraining, make_learner
 from marl import checkpoint as ckpt
 from marl.logs import TrainingLog
 
@@ -52,6 +52,9 @@ def check(cfg: DictConfig) -> None:
     for key in ("eval_every", "checkpoint_every"):
         if cfg[key] < 1:
             raise ConfigError(key, f"must be >= 1 frame (got {cfg[key]})")
+    if cfg.stop_when_solved and not task.solvable:
+        solvable = [name for name, t in tasks.load().items() if t.solvable]
+        raise ConfigError("stop_when_solved", f"env={task.name} has no test of solved: env={', env='.join(solvable)}")
     if cfg.resume:
         payload = load_checkpoint(cfg.resume, task.identity(env), key="resume", algo=cfg.algo.name)
         for key in ("num_cells", "dueling"):
@@ -132,6 +135,22 @@ class EvaluationCurve:
             self.next_at = (learner.frames_done // self.every + 1) * self.every
 
 
+class StopWhenSolved:
+    """Ends training (``StopTraining``) at the first check where the task counts the greedy policy solved."""
+
+    def __init__(self, task: Task, env_cfg: Any) -> None:
+        self.task, self.env_cfg, self.env = task, env_cfg, task.make_env(env_cfg)
+        self.solved_at: int | None = None
+
+    def __call__(self, learner: Learner, stats: dict[str, float]) -> None:
+        if self.task.solved(self.env, self.task.learner_policy(learner.policy(), self.env_cfg)):
+            self.solved_at = learner.frames_done
+            raise StopTraining
+
+    def close(self) -> None:
+        self.env.close()
+
+
 class StopOnInterrupt:
     """Ctrl-C asks the run to stop after the batch in hand, wherever the signal lands.
 
@@ -204,16 +223,23 @@ def job(cfg: DictConfig) -> float:
     if resumed:
         curve.restore(resumed.get("run", {}))
     progress = Progress(cfg.frames, learner.frames_done, cfg.progress)
+    episodes = getattr(algo_cfg, "episodes", None)  # the tabular learners' own budget, often the tighter one
+    budget = f"{cfg.frames} frames" + (f" or {episodes} episodes" if episodes else "")
+    until = ", until solved" if cfg.stop_when_solved else ""
     print(
-        f"training {algo_cfg.name} on {task.name} for {cfg.frames} frames "
+        f"training {algo_cfg.name} on {task.name} for {budget}{until} "
         f"({cfg.collector.workers} worker{'s' if cfg.collector.workers > 1 else ''}), seed {cfg.seed}"
     )
     stop = StopOnInterrupt()
+    callbacks = [log, curve, checkpoints, progress, stop]
+    solved = StopWhenSolved(task, env_cfg) if cfg.stop_when_solved else None
+    if solved is not None:
+        callbacks.append(solved)
     if learner.frames_done == 0:
         curve.evaluate(learner)  # the untrained policy: the curve's baseline
     started = time.perf_counter()
     try:
-        learner.train(max(0, cfg.frames - learner.frames_done), [log, curve, checkpoints, progress, stop])
+        learner.train(max(0, cfg.frames - learner.frames_done), callbacks)
     except KeyboardInterrupt:
         progress.close()
         path = checkpoints.save(learner)
@@ -221,6 +247,9 @@ def job(cfg: DictConfig) -> float:
         sys.exit(130)
     progress.close()
     wall = time.perf_counter() - started
+    if solved is not None:
+        solved.close()
+        print(f"solved at {solved.solved_at} frames" if solved.solved_at else "not solved within the budget")
     if not curve.points or curve.points[-1]["frames"] != learner.frames_done:
         curve.evaluate(learner)
     last = checkpoints.save(learner)
@@ -232,6 +261,7 @@ def job(cfg: DictConfig) -> float:
         "seed": cfg.seed,
         "frames": learner.frames_done,
         "train_wall_s": round(wall, 1),
+        **({"solved_at_frames": solved.solved_at or -1} if solved is not None else {}),
         **learner.summary(),
         "eval_seeds": list(cfg.final_eval_seeds),
         **metrics,

@@ -19,7 +19,7 @@ from marl.config import (
 from marl.dqn import DQNLearner
 from marl.envs import EnvSource, pettingzoo_env
 from marl.fuzzy.learners import FuzzyQLearner, WoLFPHCLearner
-from marl.learner import LearnedPolicy, Learner, MultiAgentLearnedPolicy
+from marl.learner import LearnedPolicy, Learner, MultiAgentLearnedPolicy, StopTraining
 from marl.mappo import MultiAgentPPOLearner
 from marl.model import AgentModel
 from marl.ppo import PPOLearner
@@ -74,6 +74,7 @@ __all__ = [
     "MultiAgentPPOConfig",
     "PPOConfig",
     "QTableConfig",
+    "StopTraining",
     "ValueDecompositionConfig",
     "WoLFPHCConfig",
     "make_learner",

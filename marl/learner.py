@@ -26,6 +26,10 @@ from marl.envs import GROUP, EnvSource
 Callback = Callable[["Learner", dict[str, float]], None]
 
 
+class StopTraining(Exception):  # noqa: N818 (a signal, not an error)
+    """Raised by a callback to end ``train`` early (a task solved, say); the learner keeps what it learnt."""
+
+
 class LearnedPolicy:
     """A trained actor with a controller's call shape: numpy observation in, env action out."""
 
@@ -207,6 +211,8 @@ class TorchRLLearner(Learner):
                 stats["frames"] = float(self.frames_done)
                 for callback in callbacks:
                     callback(self, stats)
+        except StopTraining:
+            pass
         finally:
             collector.shutdown()
 

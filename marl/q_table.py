@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from marl.learner import Callback, Learner
+from marl.learner import Callback, Learner, StopTraining
 
 
 class StateIndex:
@@ -91,7 +91,14 @@ class QTableLearner(Learner):
         )
 
     def train(self, frames: int, callbacks: Sequence[Callback] = ()) -> None:
-        """Episodes until ``frames`` more env steps or ``algo.episodes`` in all, whichever comes first."""
+        """Episodes until ``frames`` more env steps or ``algo.episodes`` in all, whichever comes first
+        (or a callback raises ``StopTraining``)."""
+        try:
+            self._train(frames, callbacks)
+        except StopTraining:
+            pass
+
+    def _train(self, frames: int, callbacks: Sequence[Callback]) -> None:
         cfg, q, rng, index = self.cfg, self.q_rows, self.rng, self.index
         if self._env is None:
             self._env = self.source.make_raw()
@@ -142,6 +149,9 @@ class QTableLearner(Learner):
 
     def policy(self) -> QTablePolicy:
         return QTablePolicy(self.q, self.index)
+
+    def summary(self) -> dict[str, float]:
+        return {"training_episodes": float(self.episodes_done)}
 
     def close(self) -> None:
         if self._env is not None:

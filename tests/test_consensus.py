@@ -13,6 +13,7 @@ from controllers.errors import ConfigError
 from robots.consensus import (
     NUM_ACTIONS,
     NUM_STATES,
+    SEED_PROTOCOL,
     ArenaConfig,
     ConsensusConfig,
     ConsensusEnv,
@@ -196,6 +197,72 @@ def test_protocol_metrics_with_per_robot_transferred_tables() -> None:
     assert m["success"] and m["collisions"] == 0
     assert 0 < m["consensus_time"] < m["time_to_destination"] <= env.config.max_steps * env.config.control_dt
     assert 0.07 <= m["mean_inter_robot_distance_after_consensus"] <= 0.2
+
+
+def infos_at(positions, readings=None, destination=(7.0, 8.0)):
+    """Per-robot infos as ConsensusEnv gives them, facing +x, for a protocol's act()."""
+    return {
+        f"robot_{k}": {
+            "gps": np.array(p, dtype=float),
+            "compass": 0.0,
+            "readings": np.zeros(8) if readings is None else np.asarray(readings[k], dtype=float),
+            "destination": np.array(destination),
+            "dt": 0.1,
+        }
+        for k, p in enumerate(positions)
+    }
+
+
+def test_the_seed_protocol_heads_both_robots_for_the_destination_itself():
+    q = np.zeros((NUM_STATES, NUM_ACTIONS))
+    together = infos_at([(3.0, 3.0), (3.1, 3.0)])
+    seed, ours = ConsensusProtocol(q, **SEED_PROTOCOL), ConsensusProtocol(q)
+    seed.act(None, together), ours.act(None, together)
+    assert all(np.allclose(r.slot, 0.0) for r in seed.team.robots.values())
+    assert all(math.isclose(float(np.hypot(*r.slot)), 0.07) for r in ours.team.robots.values())
+
+
+def test_regroup_off_meets_again_as_soon_as_the_pair_is_beyond_meet_distance():
+    q = np.zeros((NUM_STATES, NUM_ACTIONS))
+    protocols = {"seed rule": ConsensusProtocol(q, regroup=False), "hysteresis": ConsensusProtocol(q)}
+    for protocol in protocols.values():
+        protocol.act(None, infos_at([(3.0, 3.0), (3.1, 3.0)]))  # consensus
+        protocol.act(None, infos_at([(3.0, 3.0), (3.3, 3.0)]))  # 0.3 m apart: beyond 0.2, within 0.5
+    assert protocols["seed rule"].team.regrouping and not protocols["hysteresis"].team.regrouping
+
+
+def test_leader_slowdown_off_keeps_the_leader_at_full_speed():
+    q = np.zeros((NUM_STATES, NUM_ACTIONS))
+    # After consensus robot_0 is 0.4 m nearer the destination (due east) than robot_1, which is
+    # still within regroup_distance: twice lead_slack ahead, so with the slow-down it stops.
+    wheels = {}
+    for slowdown in (True, False):
+        protocol = ConsensusProtocol(q, leader_slowdown=slowdown, formation_slots=False)
+        protocol.act(None, infos_at([(6.0, 3.0), (5.9, 3.0)], destination=(7.0, 3.0)))  # consensus at 0.1 m
+        wheels[slowdown] = protocol.act(None, infos_at([(6.0, 3.0), (5.6, 3.0)], destination=(7.0, 3.0)))
+        assert protocol.met and not protocol.team.regrouping
+    assert wheels[True]["robot_0"] == pytest.approx((0.0, 0.0)) and min(wheels[False]["robot_0"]) > 1.0
+
+
+def test_turn_counts_say_where_each_turn_came_from(learnt_q: np.ndarray):
+    blocked = np.full(8, 90.0)  # every sensor over the threshold
+    unlearnt = np.zeros((NUM_STATES, NUM_ACTIONS))
+    for table, flags, source in (
+        (unlearnt, {}, "fallback"),
+        (unlearnt, {"fallback_turn": False}, "unlearnt_first"),
+    ):
+        protocol = ConsensusProtocol(table, **flags)
+        protocol.act(None, infos_at([(3.0, 3.0), (6.0, 6.0)], readings=[blocked, np.zeros(8)]))
+        assert protocol.turn_counts[source] == 1 and sum(protocol.turn_counts.values()) == 1
+        protocol.reset()
+        assert sum(protocol.turn_counts.values()) == 0
+    q = unlearnt.copy()
+    q[state_index(level_index(blocked))] = [0, 0, 1, 0, 0, 0]
+    protocol = ConsensusProtocol(q)
+    protocol.act(None, infos_at([(3.0, 3.0), (6.0, 6.0)], readings=[blocked, np.zeros(8)]))
+    assert protocol.turn_counts == {"table": 1, "fallback": 0, "unlearnt_first": 0}
+    with pytest.raises(ConfigError, match="^regroup: must be true or false"):
+        ConsensusProtocol(q, regroup="no")
 
 
 def test_protocol_with_default_obstacles_runs_and_reports(learnt_q: np.ndarray) -> None:

@@ -24,7 +24,7 @@ def q_learner(env_cfg, seed=0, **algo):
 def test_q_learning_finds_the_bfs_shortest_path_from_every_free_cell(layout):
     text = None if layout == "default" else generate_layout(np.random.default_rng(7))
     env_cfg = WarehouseEnvSchema(map=text)
-    learner = q_learner(env_cfg)
+    learner = q_learner(env_cfg, init_q=100.0)  # the tuned optimistic start (conf/tuned/warehouse_q_table.yaml)
     untrained = warehouse_metrics(tasks.make_env(env_cfg), learner.policy())
     learner.train(10**9)  # stops at the seed's 10,000 episodes
     assert learner.episodes_done == 10_000
@@ -34,6 +34,48 @@ def test_q_learning_finds_the_bfs_shortest_path_from_every_free_cell(layout):
         cells, _, at_goal = greedy_path(env, policy, start)
         assert at_goal and len(cells) - 1 == shortest_path_length(env.grid, start), start
     assert untrained["optimal_path_fraction"] < 0.2
+
+
+LOOP = """
+###G###
+#.....#
+#.###.#
+#.....#
+#######
+"""
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_learner_takes_the_shorter_way_round_a_loop(seed):
+    """From (3, 4) the goal is 6 moves round the right of the rack and 8 round the left."""
+    env_cfg = WarehouseEnvSchema(map=LOOP, rows=5, cols=7)
+    learner = q_learner(env_cfg, seed=seed, init_q=100.0, episodes=500)
+    learner.train(10**9)
+    cells, _, at_goal = greedy_path(tasks.make_env(env_cfg), learner.policy(), (3, 4))
+    assert at_goal and len(cells) - 1 == 6 and (2, 5) in cells, cells
+
+
+def test_a_looping_greedy_path_is_cut_with_the_return_the_env_would_give():
+    env = tasks.make_env(WarehouseEnvSchema(max_steps=50))
+
+    class Bounce:  # right, left, right, ...: never reaches the goal
+        def __init__(self):
+            self.k = 0
+
+        def act(self, obs, info):
+            self.k += 1
+            return 1 if self.k % 2 else 3
+
+        def reset(self):
+            self.k = 0
+
+    cells, total, at_goal = greedy_path(env, Bounce(), (13, 15))
+    env.reset(options={"start": (13, 15)})
+    policy, full, done = Bounce(), 0.0, False
+    while not done:
+        _, reward, terminated, truncated, _ = env.step(policy.act(None, None))
+        full, done = full + reward, terminated or truncated
+    assert not at_goal and len(cells) == 3 and total == full == -50.0
 
 
 def test_q_table_checkpoint_reloads_to_the_same_actions():
@@ -79,6 +121,7 @@ def warehouse_run(run_cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("warehouse") / "run"
     result = run_cli("experiments.train", "env=warehouse", "algo=q_table", "progress=false", f"hydra.run.dir={out}")
     assert result.returncode == 0, result.stderr
+    (out / "stdout.txt").write_text(result.stdout)
     return out
 
 
@@ -86,6 +129,9 @@ def test_train_and_evaluate_q_table_through_the_cli(run_cli, warehouse_run, tmp_
     metrics = json.loads((warehouse_run / "metrics.json").read_text())
     assert metrics["algo"] == "q_table" and metrics["optimal_path_fraction"] == 1.0
     assert metrics["train_wall_s"] < 5.0
+    # the tuned config stops at the first check where every path is a shortest one, far inside its budget
+    assert 0 < metrics["solved_at_frames"] == metrics["frames"] and metrics["training_episodes"] < 10_000
+    assert f"solved at {metrics['frames']} frames" in (warehouse_run / "stdout.txt").read_text()
     result = run_cli(
         "experiments.evaluate",
         "env=warehouse",
@@ -151,7 +197,13 @@ def test_q_table_trains_on_the_line_follower(tmp_path):
         ("experiments.train", ["env=line_follower", "algo=q_table", "env.num_actions=1"], "error: env.num_actions"),
         ("experiments.train", ["env=line_follower", "algo=q_table", "env.track=square"], "error: env.track"),
         ("experiments.evaluate", ["env=warehouse", "controller=pid"], "error: controller"),
+        ("experiments.train", ["env=cartpole", "stop_when_solved=true"], "error: stop_when_solved: env=cartpole"),
         ("experiments.evaluate", ["env=line_follower", "controller=idm"], "error: controller"),
+        (
+            "experiments.table",
+            ["env=warehouse", '+study.exploration.bad=["algo.epsilon=3"]'],
+            "error: study.exploration.bad: algo.epsilon",
+        ),
         ("experiments.train", ["env=rendezvous", "algo=ppo"], "error: algo: env=rendezvous is solved on its model"),
         ("experiments.train", ["env=consensus", "algo=dqn"], "error: algo"),
         ("experiments.evaluate", ["env=consensus"], "error: controller"),
@@ -162,20 +214,32 @@ def test_bad_robot_config_is_one_line(assert_refused_in_one_line, module, overri
     assert_refused_in_one_line(module, overrides, start, tmp_path / "run")
 
 
-def test_warehouse_table_reports_the_optimal_fraction_and_wall_time(run_cli, tmp_path):
+def test_warehouse_table_reports_both_settings_the_floor_and_the_trivial_rows(run_cli, tmp_path):
     result = run_cli(
         "experiments.table",
         "env=warehouse",
         "study.seeds=[0]",
-        "study.generated_layouts=[3]",
+        "study.loop_maps=[3]",
+        "study.tree_maps=[]",
         "study.check_every=500",
+        "study.timing_repeats=2",
+        "~study.exploration",
+        '+study.exploration={eps3:["algo.epsilon=0.3"]}',
         f"hydra.run.dir={tmp_path}",
     )
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "results.md").read_text()
-    assert "| default | 219 | 1 | 100.0% (min 100.0%) | 1 of 1 |" in text and "| generated (rng 3) |" in text
-    runs = json.loads((tmp_path / "results.json").read_text())["default"]
-    assert runs[0]["wall_s_to_full"] < 1.0 and (tmp_path / "optimal_fraction.png").exists()
+    assert "| eps3 | 2 of 2 |" in text and "| chosen (Q0 100, to 100%) | 2 of 2 |" in text
+    assert (
+        "| default map (loops) | chosen (Q0 100, to 100%) | 1 × 1 | 240 | 14.0 | 100.0% (min 100.0%) | 1 of 1 |" in text
+    )
+    for row in ("seed 001's (Q0 0, 10,000 episodes)", "value iteration, model given", "constant action", "random"):
+        assert f"| generated, with loops | {row}" in text, row
+    maps = json.loads((tmp_path / "results.json").read_text())["maps"]
+    chosen = maps[0]["runs"]["chosen (Q0 100, to 100%)"][0]
+    assert chosen["wall_s_to_full"] < 1.0 and chosen["episodes"] == chosen["episodes_to_full"] < 10_000
+    assert maps[0]["value_iteration"]["optimal_path_fraction"] == 1.0 and maps[0]["trivial"]["constant"][0] < 0.2
+    assert (tmp_path / "optimal_fraction.png").exists()
 
 
 def test_multi_agent_learner_trains_on_consensus(run_cli, tmp_path):

@@ -12,11 +12,15 @@ from experiments.studies.rendezvous import COLUMNS, contraction_bound, draw_star
 from robots.rendezvous import RendezvousConfig
 
 ROWS = (
-    "| fuzzy Q-iteration, triangular, γ 0.96 | interpolated |",
-    "| fuzzy Q-iteration, triangular, γ 0.96 | interpolated + synchroniser |",
-    "| fuzzy Q-iteration, Gaussian, γ 0.96 | interpolated |",
-    "| fuzzy Q-iteration, Gaussian, γ 0.8 | interpolated + synchroniser |",
-    "| WoLF-PHC over fuzzy Q-iteration, triangular | mixed-policy mean force |",
+    "| fuzzy Q-iteration, triangular, γ 0.96 | interpolated, synchronise=false |",
+    "| fuzzy Q-iteration, triangular, γ 0.96 | interpolated, synchronise=true (+ synchroniser) |",
+    "| fuzzy Q-iteration, Gaussian, γ 0.96 | interpolated, synchronise=false |",
+    "| fuzzy Q-iteration, Gaussian, γ 0.8 | interpolated, synchronise=true (+ synchroniser) |",
+    "| WoLF-PHC over fuzzy Q-iteration, triangular | mixed-policy mean force, synchronise=false |",
+    "| WoLF-PHC over fuzzy Q-iteration, triangular | mixed-policy mean force, synchronise=true (+ synchroniser) |",
+    "| constant action: no force | synchronise=false |",
+    "| random forces (rng seed 0) | synchronise=false |",
+    "| untrained: triangular θ = 0 (every core's first force) | synchronise=false |",
     "| grid Q-iteration, 7×8 one-cell world |",
     "| grid Q-learning, 7×8 one-cell world |",
     "| grid Q-iteration, 42×48 one-cell world |",
@@ -61,6 +65,7 @@ def test_table_writes_rows_beside_the_seed_and_both_plots(run_cli, tmp_path: Pat
     for row in ROWS:
         assert row in text
     assert "≈330" in text and "≈250" in text and "Where we disagree with the seed:" in text
+    assert "Which results show learned coordination and which the synchroniser's:" in text
     results = json.loads((tmp_path / "results.json").read_text())
     assert len(results["random_starts"]) == 2
     assert all(r["random"]["episodes"] == 2 for r in results["rows"])

@@ -5,6 +5,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from controllers.errors import ConfigError
+from marl.value_iteration import value_iteration
 from robots.warehouse import (
     AISLE,
     DEFAULT_MAP,
@@ -22,6 +23,8 @@ from robots.warehouse import (
     shortest_path,
     shortest_path_length,
 )
+from robots.warehouse.layout import independent_loops
+from robots.warehouse.model import transition_tables
 
 UP, RIGHT, DOWN, LEFT = range(4)
 
@@ -228,9 +231,9 @@ def test_default_layout():
     grid = default_map()
     assert grid.rows == grid.cols == 26 and grid.goal == (0, 13) and grid.kind((0, 13)) == GOAL
     assert grid.kind((13, 15)) == AISLE and grid.kind((24, 15)) == AISLE
-    assert len(free_cells(grid)) == 219 and int(grid.distances.max()) == 36
+    assert len(free_cells(grid)) == 240 and int(grid.distances.max()) == 36
     assert shortest_path_length(grid, (13, 15)) == 15 and shortest_path_length(grid, (24, 15)) == 26
-    assert aisle_edges(grid) == non_shelf_cells(grid) - 1  # a tree: see robots/warehouse/layout.py
+    assert aisle_edges(grid) > non_shelf_cells(grid) - 1 + 10  # loops round the rack blocks, not a tree
     assert grid.to_text() == DEFAULT_MAP and parse_map(f"\n  {DEFAULT_MAP}\n\n") == grid
 
 
@@ -250,7 +253,7 @@ BAD_MAPS = [
     (edit(DEFAULT_MAP, 5, 4, "x"), "map: row 5, column 4 has 'x'; allowed are '#' shelf, '.' aisle, 'G' goal"),
     (edit(DEFAULT_MAP, 0, 13, "#"), "map: has no goal cell 'G'; exactly one is needed"),
     (edit(DEFAULT_MAP, 24, 3, "G"), "map: has 2 goal cells 'G', at (0, 13), (24, 3); exactly one is allowed"),
-    (edit(DEFAULT_MAP, 11, 13, "#"), "map: free cell (12, 13) cannot reach the goal (0, 13) through free cells"),
+    (edit(DEFAULT_MAP, 1, 13, "#"), "map: free cell (1, 1) cannot reach the goal (0, 13) through free cells"),
     ("", "map: is empty"),
     (3, "map: must be the layout as text"),
 ]
@@ -275,13 +278,15 @@ def test_an_enclosed_aisle_cell_is_refused_and_named():
         parse_map("G.\n...", rows=2, cols=2)
 
 
-def test_generated_layouts_are_valid_trees_that_differ_between_seeds():
+def test_generated_layouts_have_loops_by_default_and_trees_on_request():
     texts = [generate_layout(seed) for seed in range(6)]
     assert len(set(texts)) == 6 and generate_layout(2) == texts[2]
     for text in texts:
         grid = parse_map(text)
         assert grid.goal[0] == 0 and len(free_cells(grid)) > 50
-        assert aisle_edges(grid) == non_shelf_cells(grid) - 1
+        assert aisle_edges(grid) > non_shelf_cells(grid) - 1  # loop_prob 0.5: some pick aisles run through
+        tree = parse_map(generate_layout(texts.index(text), loop_prob=0.0))
+        assert aisle_edges(tree) == non_shelf_cells(tree) - 1
     small = parse_map(generate_layout(np.random.default_rng(0), rows=12, cols=15, goal_col=4), rows=12, cols=15)
     assert small.goal == (0, 4)
     loopy = parse_map(generate_layout(1, loop_prob=1.0))
@@ -289,6 +294,14 @@ def test_generated_layouts_are_valid_trees_that_differ_between_seeds():
     with pytest.raises(ConfigError) as caught:
         generate_layout(0, rows=3)
     assert caught.value.key == "rows"
+
+
+def test_a_map_can_be_a_text_file(tmp_path):
+    path = tmp_path / "five.txt"
+    path.write_text(TINY)
+    assert WarehouseEnv(map=str(path), rows=5, cols=5).grid == parse_map(TINY, rows=5, cols=5)
+    with pytest.raises(ConfigError, match="^map: no map file at"):
+        WarehouseEnv(map=str(tmp_path / "missing.txt"))
 
 
 # --- seed 001's Q-learning finds the shortest paths -----------------------------------------------
@@ -307,12 +320,13 @@ def transitions(env: WarehouseEnv) -> dict[int, list[tuple[int, float, bool]]]:
     return table
 
 
-def q_learning(env: WarehouseEnv, seed: int, episodes: int = 10_000) -> list[list[float]]:
-    """Seed 001's tabular Q-learning: lr 0.9, gamma 0.9, the best action 90% of the time, random free starts."""
+def q_learning(env: WarehouseEnv, seed: int, episodes: int = 10_000, init_q: float = 0.0) -> list[list[float]]:
+    """Seed 001's tabular Q-learning: lr 0.9, gamma 0.9, the best action 90% of the time, random free starts;
+    Q starts at ``init_q`` (0 in the seed, the goal's 100 in the tuned config)."""
     lr, gamma, greedy = 0.9, 0.9, 0.9
     table = transitions(env)
     starts = list(table)
-    q = [[0.0] * 4 for _ in range(env.observation_space.n)]
+    q = [[init_q] * 4 for _ in range(env.observation_space.n)]
     rng = np.random.default_rng(seed)
     for _ in range(episodes):
         state, done, steps = starts[rng.integers(len(starts))], False, 0
@@ -336,13 +350,85 @@ def greedy_path_length(env: WarehouseEnv, q: list[list[float]], start: tuple[int
     return None
 
 
-@pytest.mark.parametrize(("layout", "seed"), [("default", 0), ("default", 1), ("generated", 0)])
-def test_q_learning_greedy_paths_are_shortest_paths(layout, seed):
-    env = WarehouseEnv() if layout == "default" else WarehouseEnv(map=generate_layout(5))
-    q = q_learning(env, seed)
+@pytest.mark.parametrize(
+    ("layout", "seed", "init_q"),
+    [("default", 0, 100.0), ("default", 1, 100.0), ("generated with loops", 0, 100.0), ("generated tree", 0, 0.0)],
+)
+def test_q_learning_greedy_paths_are_shortest_paths(layout, seed, init_q):
+    """The seed's settings find every shortest path on a tree; on maps with loops, optimistic initial values do."""
+    maps = {
+        "default": None,
+        "generated with loops": generate_layout(5),
+        "generated tree": generate_layout(5, loop_prob=0),
+    }
+    env = WarehouseEnv(map=maps[layout])
+    q = q_learning(env, seed, init_q=init_q)
     wrong = {
         start: (greedy_path_length(env, q, start), shortest_path_length(env.grid, start))
         for start in env.free_cells
         if greedy_path_length(env, q, start) != shortest_path_length(env.grid, start)
     }
     assert not wrong, f"greedy vs shortest path lengths: {wrong}"
+
+
+LOOP = """
+###G###
+#.....#
+#.###.#
+#.....#
+#######
+"""
+
+
+def test_on_a_map_with_a_loop_the_greedy_path_takes_the_shorter_way_round():
+    """From (3, 4) the goal is 6 moves round the right of the rack and 8 round the left."""
+    env = WarehouseEnv(map=LOOP, rows=5, cols=7)
+    assert shortest_path_length(env.grid, (3, 4)) == 6
+    for seed in range(3):
+        q = q_learning(env, seed, episodes=500, init_q=100.0)
+        env.reset(options={"start": (3, 4)})
+        cells = [(3, 4)]
+        for _ in range(20):
+            state = env.grid.index(env.cell)
+            _, _, terminated, _, info = env.step(q[state].index(max(q[state])))
+            cells.append(tuple(info["cell"]))
+            if terminated:
+                break
+        assert info["reached_goal"] and len(cells) - 1 == 6 and (2, 5) in cells, (seed, cells)
+
+
+# --- the model as tables, and value iteration on it -------------------------------------------------
+
+
+@pytest.mark.parametrize("text", [None, LOOP, generate_layout(4)])
+def test_transition_tables_match_the_env_step_for_step(text):
+    config = WarehouseConfig(map=text, rows=5 if text == LOOP else 26, cols=7 if text == LOOP else 26)
+    env = WarehouseEnv(config)
+    tables = transition_tables(config)
+    for state, steps in transitions(env).items():
+        for action, (next_state, reward, terminated) in enumerate(steps):
+            got = (int(tables.next_state[state, action]), float(tables.reward[state, action]))
+            assert got == (next_state, reward) and tables.terminal[next_state] == terminated, (state, action)
+
+
+def test_value_iteration_gives_every_shortest_path_and_refuses_bad_gamma():
+    for config in (
+        WarehouseConfig(),
+        WarehouseConfig(map=LOOP, rows=5, cols=7),
+        WarehouseConfig(map=generate_layout(8)),
+    ):
+        env = WarehouseEnv(config)
+        tables = transition_tables(config)
+        result = value_iteration(tables.next_state, tables.reward, tables.terminal, gamma=0.9)
+        assert result.converged
+        q = result.q.tolist()
+        assert all(greedy_path_length(env, q, s) == shortest_path_length(env.grid, s) for s in env.free_cells)
+    with pytest.raises(ValueError, match="gamma: must be in"):
+        value_iteration(tables.next_state, tables.reward, tables.terminal, gamma=1.0)
+
+
+def test_independent_loops_counts_the_cycles():
+    assert independent_loops(parse_map(LOOP, rows=5, cols=7)) == 1
+    assert independent_loops(parse_map(TINY, rows=5, cols=5)) == 1
+    assert independent_loops(parse_map(generate_layout(3, loop_prob=0.0))) == 0
+    assert independent_loops(default_map()) == 14

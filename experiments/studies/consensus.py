@@ -8,12 +8,20 @@ avoidance worked with (alpha 0.3, gamma 0.5, epsilon 1 -> 0.1 over 70% of the ep
 saved to a file, loaded back and transferred to every robot ("Q-table saved to a file and
 reused"). Rows, each scored on the same ``study.layouts`` random arenas (seeds 0, 1, ...):
 
-- the seed's protocol with that table (``ConsensusProtocol``, ``commit_side`` on: a detour keeps
-  its side);
-- the seed-pure protocol (``commit_side=False``: every turn is the table's greedy one);
+- ``seed``: seed 003's protocol alone (its Algorithm 2: meet, then drive together; the table
+  turns on threshold events), ``robots.consensus.SEED_PROTOCOL``;
+- ``seed+<addition>``: the same with one addition switched on (``commit_side``,
+  ``formation_slots``, ``leader_slowdown``, ``regroup``), and ``all`` with all four (the
+  ``controller=consensus_protocol`` default);
+- ``*_default_turn``: the protocol with Q = 0, so every turn is the hand-written fallback;
+  ``seed_no_fallback``: the seed's protocol where an unlearnt row takes its first turn;
+- trivial rows: a constant move (forward), random moves, ``study.learner``'s untrained network;
 - an end-to-end multi-agent learner (``study.learner``) trained on ``env=consensus`` for
   ``study.learner_frames`` frames in its own process (``experiments.train``), its last
   checkpoint rolled out with discrete actions. A run that fails leaves the row "not trained".
+
+Each protocol row also counts its turns by source: the learnt table, the fallback
+(``default_turn``) and an unlearnt row's first turn.
 
 Writes DIR/results.md, DIR/results.json, DIR/trajectories.png (the protocol on the first
 layout), DIR/avoidance.png (the sub-task's learning curve), DIR/avoidance_q.npz (the table) and
@@ -39,11 +47,14 @@ from controllers.errors import ConfigError
 from experiments import configs, learned, subprocess_train
 from experiments.plots import plt
 from experiments.schema import typed
+from experiments.stats import fmt_mean, fmt_rate
 from experiments.tasks.consensus import TASK, ConsensusEnvSchema, summarise, team_episode
 from marl import LEARNERS, CollectorConfig, EnvSource, QTableConfig, caps, make_learner
 from robots.consensus import (
+    ADDITIONS,
     NUM_ACTIONS,
     NUM_STATES,
+    SEED_PROTOCOL,
     ArenaConfig,
     AvoidanceConfig,
     ConsensusEnv,
@@ -69,13 +80,63 @@ CHECKPOINT = "last"  # the learner row rolls out the policy training ended with
 Rollout = tuple[dict[str, Any], dict[str, Any]]  # metrics, trajectory (positions, obstacles, destination)
 
 
+@dataclass(frozen=True)
+class ProtocolRow:
+    key: str
+    label: str
+    why: str  # one line for the notes under the table
+    flags: dict[str, bool]
+    learnt_table: bool = True  # False: Q = 0, so every turn is the fallback
+
+
+ADDITION_WHY = {
+    "commit_side": "a detour keeps the side of its first turn, so re-aiming behind an obstacle cannot undo it",
+    "formation_slots": "after consensus each robot heads for its own slot beside the destination, not one point",
+    "leader_slowdown": "a robot ahead of the other slows down until it catches up",
+    "regroup": "consensus latches until the team spreads beyond 0.5 m (the seed re-meets beyond 0.2 m)",
+}
+PROTOCOL_ROWS = (
+    ProtocolRow(
+        "seed",
+        "seed: seed 003's protocol + learnt table",
+        "the seed's Algorithm 2 and nothing else: meet, drive to the destination, table turns on threshold events",
+        dict(SEED_PROTOCOL),
+    ),
+    *(
+        ProtocolRow(f"seed+{a}", f"seed + `{a}`", f"one addition: {ADDITION_WHY[a]}", {**SEED_PROTOCOL, a: True})
+        for a in ADDITIONS
+    ),
+    ProtocolRow("all", "all four additions + learnt table", "the `controller=consensus_protocol` default", {}),
+    ProtocolRow(
+        "seed_default_turn",
+        "seed, `default_turn` only (Q = 0)",
+        "no learnt row: every turn is the hand-written fallback; what the table adds over it",
+        dict(SEED_PROTOCOL),
+        learnt_table=False,
+    ),
+    ProtocolRow(
+        "all_default_turn",
+        "all four additions, `default_turn` only (Q = 0)",
+        "the same with every addition",
+        {},
+        learnt_table=False,
+    ),
+    ProtocolRow(
+        "seed_no_fallback",
+        "seed, unlearnt rows take their first turn",
+        "no `default_turn`: a row the table never learnt turns 35° left, as an argmax over equal values does",
+        {**SEED_PROTOCOL, "fallback_turn": False},
+    ),
+)
+
+
 # -- config -----------------------------------------------------------------------------------
 
 
 @dataclass
 class ConsensusStudySchema:
     module: str = "experiments.studies.consensus"
-    layouts: int = 20  # random arenas (seeds 0..layouts-1) every row is scored on
+    layouts: int = 50  # random arenas (seeds 0..layouts-1) every row is scored on
     avoidance_episodes: int = 500  # episodes of tabular Q-learning for the protocol's avoidance table
     learner: str = "shared_ppo"  # the end-to-end multi-agent learner
     learner_frames: int = 200_000
@@ -100,7 +161,7 @@ def check(table: DictConfig) -> None:
     if cfg.learner not in several:
         raise ConfigError("study.learner", f"must be a several-agent learner, one of {', '.join(several)}")
     try:
-        make_protocol(np.zeros((NUM_STATES, NUM_ACTIONS)), env_cfg, commit_side=True)
+        make_protocol(np.zeros((NUM_STATES, NUM_ACTIONS)), env_cfg)
     except ConfigError as error:
         key = "env.meet_distance" if error.key in ("formation_spacing", "regroup_distance") else error.key
         raise ConfigError(key, error.problem) from None
@@ -169,8 +230,8 @@ def learn_avoidance(env_cfg: ConsensusEnvSchema, episodes: int, seed: int) -> tu
 # -- rollouts ---------------------------------------------------------------------------------
 
 
-def make_protocol(q: np.ndarray | Mapping[str, np.ndarray], env_cfg: ConsensusEnvSchema, commit_side: bool) -> Any:
-    return ConsensusProtocol(q, meet_distance=env_cfg.meet_distance, commit_side=commit_side)
+def make_protocol(q: np.ndarray | Mapping[str, np.ndarray], env_cfg: ConsensusEnvSchema, **flags: bool) -> Any:
+    return ConsensusProtocol(q, meet_distance=env_cfg.meet_distance, **flags)
 
 
 def passes_obstacle(positions: np.ndarray, obstacles: np.ndarray) -> bool:
@@ -208,7 +269,7 @@ def protocol_episode(env: ConsensusEnv, protocol: Any, seed: int) -> Rollout:
     """``run_protocol_episode`` (the seed's metrics), with the robots' paths kept."""
     path = PathRecorder()
     metrics = run_protocol_episode(env, protocol, seed, watch=path)
-    return metrics, layout_of(env, path.points)
+    return {**metrics, "turns": dict(protocol.turn_counts)}, layout_of(env, path.points)
 
 
 def policy_episode(env: ConsensusEnv, policy: Any, seed: int) -> Rollout:
@@ -267,28 +328,94 @@ def train_learner(cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, folder
     return checkpoint
 
 
-def learner_row(cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, folder: Path, log: Any) -> dict[str, Any]:
-    label = f"{cfg.learner}, end to end ({cfg.learner_frames:,} frames)"
-    try:
-        checkpoint = train_learner(cfg, env_cfg, folder, log)
-        payload = learned.load_checkpoint(str(checkpoint), TASK.identity(env_cfg))
-        policy, _ = learned.policy_from_checkpoint(payload, TASK.env_source(env_cfg))
-    except (RuntimeError, OSError, ValueError) as error:
-        reason = " ".join(str(error).split())
-        log(f"{cfg.learner}: not trained: {reason}")
-        return {"row": "learner", "label": label, "status": f"not trained: {reason}", "runs": []}
-    runs, _ = score(env_cfg, lambda env, seed: policy_episode(env, policy, seed), cfg.layouts, cfg.learner, log)
-    trained = json.loads((checkpoint.parent.parent / "metrics.json").read_text())
+def scored_row(key: str, label: str, why: str, runs: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
     return {
-        "row": "learner",
+        "row": key,
         "label": label,
+        "why": why,
         "status": "ok",
-        "checkpoint": str(checkpoint),
-        "frames_trained": trained.get("frames"),
-        "train_wall_s": trained.get("train_wall_s"),
+        **extra,
         **summarise(runs, missing=None),
         "runs": runs,
     }
+
+
+def learner_rows(
+    cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, folder: Path, log: Any
+) -> list[dict[str, Any]]:
+    """The end-to-end learner's untrained network (a trivial row) and its trained checkpoint."""
+    label = f"{cfg.learner}, end to end ({cfg.learner_frames:,} frames)"
+    untrained_label = f"{cfg.learner}, untrained network"
+    why = f"`experiments.train env=consensus algo={cfg.learner}`, seed {cfg.seed}, the `{CHECKPOINT}.pt` checkpoint"
+    untrained_why = f"the same network before any training (its initial weights, seed {cfg.seed})"
+    try:
+        checkpoint = train_learner(cfg, env_cfg, folder, log)
+        payload = learned.load_checkpoint(str(checkpoint), TASK.identity(env_cfg))
+        source = TASK.env_source(env_cfg)
+        policy, _ = learned.policy_from_checkpoint(payload, source)
+        config = LEARNERS[payload["algo"]].config(**payload["algo_config"])
+        untrained = make_learner(source, config, CollectorConfig(), cfg.seed).policy()
+    except (RuntimeError, OSError, ValueError) as error:
+        reason = " ".join(str(error).split())
+        log(f"{cfg.learner}: not trained: {reason}")
+        status = f"not trained: {reason}"
+        return [
+            {"row": "untrained", "label": untrained_label, "why": untrained_why, "status": status, "runs": []},
+            {"row": "learner", "label": label, "why": why, "status": status, "runs": []},
+        ]
+    trained = json.loads((checkpoint.parent.parent / "metrics.json").read_text())
+    rows = []
+    for key, row_label, row_why, row_policy in (
+        ("untrained", untrained_label, untrained_why, untrained),
+        ("learner", label, why, policy),
+    ):
+        runs, _ = score(env_cfg, lambda env, seed, p=row_policy: policy_episode(env, p, seed), cfg.layouts, key, log)
+        extra = {"checkpoint": str(checkpoint)} if key == "learner" else {}
+        if key == "learner":
+            extra |= {"frames_trained": trained.get("frames"), "train_wall_s": trained.get("train_wall_s")}
+        rows.append(scored_row(key, row_label, row_why, runs, **extra))
+    return rows
+
+
+class ConstantMove:
+    """Every robot drives forward (move 0) at every step."""
+
+    def act(self, obs: Any, infos: Mapping[str, Any]) -> dict[str, int]:
+        return dict.fromkeys(infos, 0)
+
+    def reset(self) -> None:
+        pass
+
+
+class RandomMoves:
+    """Every robot takes a uniformly random move (of six) at every step."""
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs: Any, infos: Mapping[str, Any]) -> dict[str, int]:
+        return {agent: int(self.rng.integers(6)) for agent in infos}
+
+    def reset(self) -> None:
+        pass
+
+
+def trivial_rows(cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, log: Any) -> list[dict[str, Any]]:
+    move_cfg = dataclasses.replace(env_cfg, action="move")
+    rows = []
+    for key, label, why, policy in (
+        ("constant", "constant move: forward", "both robots drive straight ahead all episode", ConstantMove()),
+        (
+            "random",
+            "random moves",
+            f"a uniformly random move of six per robot and step (rng seed {cfg.seed})",
+            RandomMoves(cfg.seed),
+        ),
+    ):
+        runs, _ = score(move_cfg, lambda env, seed, p=policy: policy_episode(env, p, seed), cfg.layouts, key, log)
+        rows.append(scored_row(key, label, why, runs))
+    return rows
 
 
 # -- outputs ----------------------------------------------------------------------------------
@@ -298,15 +425,26 @@ def _fmt(value: float | None, spec: str) -> str:
     return "—" if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
 
 
+def turns_cell(row: dict[str, Any]) -> str:
+    if not row["runs"] or "turns" not in row["runs"][0]:
+        return "—"
+    totals = {k: sum(r["turns"][k] for r in row["runs"]) for k in row["runs"][0]["turns"]}
+    return " / ".join(str(totals[k]) for k in ("table", "fallback", "unlearnt_first"))
+
+
 def table_line(row: dict[str, Any]) -> str:
     if row["status"] != "ok":
         return f"| {row['label']} | {row['status']} | | | | | |"
-    n = row["episodes"]
+    runs, n = row["runs"], row["episodes"]
+
+    def kept(key: str) -> list[float]:
+        return [r[key] for r in runs if r[key] is not None]
+
     return (
-        f"| {row['label']} | {row['success_rate']:.0%} ({row['successes']}/{n}) | {row['collisions']} | "
-        f"{row['episodes_with_collisions']}/{n} | {_fmt(row['time_to_destination'], '.1f')} | "
-        f"{_fmt(row['mean_inter_robot_distance_after_consensus'], '.3f')} | "
-        f"{_fmt(row['consensus_time'], '.1f')} ({row['consensus_reached']}/{n}) |"
+        f"| {row['label']} | {fmt_rate(row['successes'], n)} | {row['collisions']} "
+        f"({row['episodes_with_collisions']}/{n}) | {fmt_mean(kept('time_to_destination'), '.1f')} | "
+        f"{fmt_mean(kept('mean_inter_robot_distance_after_consensus'), '.3f')} | "
+        f"{fmt_mean(kept('consensus_time'), '.1f')} ({row['consensus_reached']}/{n}) | {turns_cell(row)} |"
     )
 
 
@@ -330,10 +468,17 @@ def markdown(
         f"together (within {env_cfg.goal_radius:g} m); at most {env_cfg.max_steps * env_cfg.control_dt:g} s. "
         f"Every row is scored on the same {cfg.layouts} random layouts (seeds {layout_seeds(cfg.layouts)}).",
         "",
-        "| row | success rate | collisions (total) | episodes with collisions | mean time to destination (s, "
-        "successes) | mean inter-robot distance after consensus (m) | consensus time (s; episodes reaching it) |",
+        "| row | success (95% CI) | collisions (episodes with any) | time to destination, s (successes) | "
+        "inter-robot distance after consensus, m | consensus time, s (episodes reaching it) | "
+        "turns: table / default_turn / unlearnt first |",
         "|---|---|---|---|---|---|---|",
         *(table_line(r) for r in rows),
+        "",
+        "Means ± the half-width of their 95% Student-t interval over the episodes; success rates with 95% Wilson "
+        "intervals. The world differs from the source: a pymunk arena with random box layouts, not the seed's "
+        "Webots world. Rows:",
+        "",
+        *(f"- {r['label']}: {r['why']}." for r in rows),
         "",
         f"- Avoidance Q-table: `algo=q_table` on the avoidance sub-task, {avoid['episodes']} episodes "
         f"({avoid['frames']} actions, {avoid['wall_s']:.1f} s), alpha {ALPHA}, gamma {GAMMA}, epsilon "
@@ -343,8 +488,7 @@ def markdown(
         "avoidance_q.npz, loaded back and transferred to each robot.",
         "- Collisions are contact begins counted by the physics (a robot-robot touch counts for both robots).",
         "- Consensus time: mean over the episodes that reached consensus; time to destination: over the successes.",
-        f"- Seed-pure: `commit_side=False`. End to end: `experiments.train env=consensus algo={cfg.learner}`, "
-        f"seed {cfg.seed}, the `{CHECKPOINT}.pt` checkpoint, greedy actions{training_note(rows[-1])}.",
+        f"- End to end: greedy actions{training_note(rows[-1])}.",
         f"- What the seed reports: {SEED_REPORTS}",
     ]
     return "\n".join(lines) + "\n"
@@ -412,21 +556,19 @@ class Clock:
 def protocol_rows(
     q: np.ndarray, cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, log: Clock
 ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
-    """The seed's protocol and its seed-pure variant; the first layout's trajectory of the former."""
+    """Every ``PROTOCOL_ROWS`` variant; the first layout's trajectory of the seed's protocol."""
     agents = [f"robot_{i}" for i in range(env_cfg.robots)]
     env_cfg = dataclasses.replace(env_cfg, action="wheels")  # the protocol commands wheel speeds
+    unlearnt = np.zeros_like(q)
     rows, shown = [], {}
-    variants = (
-        ("protocol", "seed's protocol + learnt avoidance table (commit_side)", True),
-        ("seed_pure", "seed-pure protocol (commit_side=False)", False),
-    )
-    for name, label, commit in variants:
-        protocol = make_protocol(dict(zip(agents, transfer(q, env_cfg.robots))), env_cfg, commit)
+    for variant in PROTOCOL_ROWS:
+        table = q if variant.learnt_table else unlearnt
+        protocol = make_protocol(dict(zip(agents, transfer(table, env_cfg.robots))), env_cfg, **variant.flags)
         runs, trajectory = score(
-            env_cfg, lambda env, seed, p=protocol: protocol_episode(env, p, seed), cfg.layouts, name, log
+            env_cfg, lambda env, seed, p=protocol: protocol_episode(env, p, seed), cfg.layouts, variant.key, log
         )
         shown = shown or trajectory
-        rows.append({"row": name, "label": label, "status": "ok", **summarise(runs, missing=None), "runs": runs})
+        rows.append(scored_row(variant.key, variant.label, variant.why, runs, flags=variant.flags))
     return rows, shown
 
 
@@ -445,7 +587,8 @@ def run(table: DictConfig, folder: Path) -> None:
         f"avoidance table: {avoid['episodes']} episodes, {avoid['frames']} actions in {avoid['wall_s']:.1f} s -> {path}"
     )
     rows, trajectory = protocol_rows(q, cfg, env_cfg, log)
-    rows.append(learner_row(cfg, env_cfg, folder, log))
+    rows += trivial_rows(cfg, env_cfg, log)
+    rows += learner_rows(cfg, env_cfg, folder, log)
     text = markdown(rows, cfg, env_cfg, avoid)
     print(text)
     (folder / "results.md").write_text(text)

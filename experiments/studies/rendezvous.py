@@ -47,6 +47,7 @@ from controllers.errors import ConfigError
 from experiments import configs
 from experiments.plots import plt
 from experiments.schema import typed
+from experiments.stats import fmt_mean, fmt_rate
 from experiments.tasks.rendezvous import cores
 from marl.fuzzy import (
     FuzzyQ,
@@ -78,6 +79,8 @@ WOLF_MAX_SWEEPS = 3000
 TENNIS_START = (-10.0, -12.0, -7.0, 16.0, 21.0, 11.0, 13.0, -4.0)  # the seed's tennis-court s0
 
 BatchPolicy = Callable[[np.ndarray], np.ndarray]  # one robot's states (B, 4) -> its forces or force indices (B, ...)
+ALONE = "synchronise=false"  # the learned policies alone: each robot acts from its own state
+SYNCED = "synchronise=true (+ synchroniser)"  # the CLI's default: the rollout synchroniser on top
 
 
 class Independent:
@@ -229,8 +232,8 @@ def fuzzy_pair(
     rows, episodes = [], {}
     size = "×".join(str(len(c)) for c in cores(setting.config)) + " cores"
     for policy_name, policy in (
-        (name, Independent(base)),
-        (f"{name} + synchroniser", Synchronised(base, setting.model, setting.config.max_steps)),
+        (f"{name}, {ALONE}", Independent(base)),
+        (f"{name}, {SYNCED}", Synchronised(base, setting.model, setting.config.max_steps)),
     ):
         metrics, first = score_env(setting, policy, forces=True)
         rows.append(make_row(label, policy_name, "model", size, seed, gamma=gamma, **train, **metrics))
@@ -309,6 +312,49 @@ def wolf_rows(setting: Setting, result: FuzzyQ, learner: FuzzyWoLFPHC) -> list[d
         return partition.interpolate(np.atleast_2d(x), learner.pi) @ model.forces
 
     rows, _ = fuzzy_pair(setting, WOLF_LABEL, base, train, SEED_FUZZY, WOLF.gamma, "mixed-policy mean force")
+    return rows
+
+
+# -- trivial rows -------------------------------------------------------------------------------
+
+
+class RandomForces:
+    """Each robot a uniformly random force of the 25 at every step (seeded)."""
+
+    def __init__(self, forces: np.ndarray, seed: int) -> None:
+        self.forces, self.seed = forces, seed
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs: np.ndarray, info: Any = None) -> np.ndarray:
+        return self.forces[self.rng.integers(len(self.forces), size=2)]
+
+    def reset(self) -> None:
+        pass
+
+
+def trivial_rows(setting: Setting) -> list[dict[str, Any]]:
+    """A constant action (no force), random forces, and the triangular solution's untrained start (θ = 0)."""
+    model = setting.model
+    partition = TriangularPartition(cores(setting.config))
+    untrained = FuzzyQ(partition, np.zeros((partition.n_cores, model.n_actions)), 0.96)
+
+    def zero(x: np.ndarray) -> np.ndarray:
+        return np.zeros((len(np.atleast_2d(x)), 2))
+
+    def unlearnt(x: np.ndarray) -> np.ndarray:
+        return untrained.interpolated_action(x, model.forces)
+
+    rows = []
+    for label, policy in (
+        ("constant action: no force", Independent(zero)),
+        (f"random forces (rng seed {setting.seed})", RandomForces(model.forces, setting.seed)),
+        ("untrained: triangular θ = 0 (every core's first force)", Independent(unlearnt)),
+    ):
+        metrics, _ = score_env(setting, policy, forces=True)
+        train = {"iterations": 0, "unit": "none", "converged": True, "per_iteration_s": 0.0, "training_s": 0.0}
+        rows.append(make_row(label, ALONE, "model", "—", SeedNumbers(), gamma=None, **train, **metrics))
+        s0 = metrics["s0"]
+        setting.clock.log(f"{label}: from s0 success {s0['success']}, distance {s0['final_distance_max_m']:.3f} m")
     return rows
 
 
@@ -461,10 +507,14 @@ COLUMNS = (
 
 
 def table_line(row: dict[str, Any]) -> str:
-    s0, rnd = row["s0"], row["random"] or {}
+    s0 = row["s0"]
     iterations = f"{row['iterations']}" + ("" if row["converged"] or row["unit"] == "trials" else " (not converged)")
     if row["unit"] == "trials":
         iterations += " trials"
+    if row["unit"] == "none":
+        iterations = "—"
+    runs = row.get("random_runs") or []
+    gaps = [e["arrival_time_difference_s"] for e in runs if e["success"]]
     cells = [
         row["label"],
         row["policy"],
@@ -480,10 +530,10 @@ def table_line(row: dict[str, Any]) -> str:
         row["seed"]["accuracy"],
         number(s0["time_s"], 1),
         number(bool(s0["success"])),
-        number(rnd.get("arrival_time_difference_s"), 2),
-        number(rnd.get("final_distance_max_m")),
-        number(rnd.get("time_s"), 1),
-        number(rnd.get("success"), 2),
+        fmt_mean(gaps, ".2f"),
+        fmt_mean([e["final_distance_max_m"] for e in runs], ".3f"),
+        fmt_mean([e["time_s"] for e in runs], ".1f"),
+        fmt_rate(sum(bool(e["success"]) for e in runs), len(runs)),
     ]
     return "| " + " | ".join(cells) + " |"
 
@@ -531,8 +581,8 @@ def disagreements(rows: list[dict[str, Any]], config: RendezvousConfig) -> list[
         f"i.e. until every core puts >= 1 - ξ on its greedy action. The seed's ≈330 is of the order of such policy "
         f"sweeps, not of θ's."
     )
-    tri = find(rows, TRIANGULAR, "interpolated")
-    sync = find(rows, TRIANGULAR, "interpolated + synchroniser")
+    tri = find(rows, TRIANGULAR, f"interpolated, {ALONE}")
+    sync = find(rows, TRIANGULAR, f"interpolated, {SYNCED}")
     lines.append(
         f"- Accuracy: from s0 the triangular policy ends {tri['s0']['final_distance_max_m']:.3f} m from the origin "
         f"(synchronised {sync['s0']['final_distance_max_m']:.3f} m), against the seed's 5 cm. The seed equates "
@@ -572,6 +622,33 @@ def disagreements(rows: list[dict[str, Any]], config: RendezvousConfig) -> list[
     return lines
 
 
+def coordination_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """Generated lines on which rows show learned coordination and which the synchroniser's."""
+    lines = []
+    for label in (TRIANGULAR, GAUSSIAN_096, GAUSSIAN_08, WOLF_LABEL):
+        pair = [r for r in rows if r["label"] == label]
+        alone = next(r for r in pair if r["policy"].endswith(ALONE))
+        synced = next(r for r in pair if r["policy"].endswith(SYNCED))
+        parts = []
+        for name, row in (("alone (synchronise=false)", alone), ("with the synchroniser", synced)):
+            runs = row["random_runs"]
+            gaps = [e["arrival_time_difference_s"] for e in runs if e["success"]]
+            both = sum(bool(e["success"]) for e in runs)
+            parts.append(
+                f"{name} {number(row['s0']['arrival_time_difference_s'], 2)} s apart from s0, "
+                f"{fmt_mean(gaps, '.2f')} s from the random starts where both arrive ({both}/{len(runs)})"
+            )
+        lines.append(f"- {label}: {'; '.join(parts)}.")
+    lines.append(
+        "- So the synchronise=false rows are what the learned policies do by themselves: each robot's policy is a "
+        "function of its own state only, and whatever arrival gap is left there is the learned result. The "
+        "synchronise=true rows' small gaps are the synchroniser's: it rolls both policies forward in the model "
+        "and holds back the robot that would arrive first. Learning gives the way to the origin; the timing "
+        "comes from the synchroniser."
+    )
+    return lines
+
+
 def markdown(rows: list[dict[str, Any]], cfg: RendezvousStudySchema, config: RendezvousConfig) -> str:
     head = [
         f"Seed 000's Table 1 on the two-robot rendezvous: ξ = {XI:g}, step {config.step_s:g} s, s0 = "
@@ -584,7 +661,19 @@ def markdown(rows: list[dict[str, Any]], cfg: RendezvousStudySchema, config: Ren
         "|" + "---|" * len(COLUMNS),
     ]
     body = [table_line(r) for r in rows]
-    notes = ["", "Where we disagree with the seed:", "", *disagreements(rows, config)]
+    notes = [
+        "",
+        "Means over the random starts carry ± the half-width of their 95% Student-t interval; success counts "
+        "carry 95% Wilson intervals. The trivial rows (no force, random forces, θ = 0) run alone.",
+        "",
+        "Which results show learned coordination and which the synchroniser's:",
+        "",
+        *coordination_lines(rows),
+        "",
+        "Where we disagree with the seed:",
+        "",
+        *disagreements(rows, config),
+    ]
     return "\n".join(head + body + notes) + "\n"
 
 
@@ -670,7 +759,7 @@ def run(table: DictConfig, folder: Path) -> None:
         rows, tri_paths, gauss_paths = fuzzy_table(setting, c)
         grids = cell_rows(setting) + model_grid_rows(setting)
         rows += wolf_rows(setting, *wolf.result())
-    rows += grids
+    rows += grids + trivial_rows(setting)
     text = markdown(rows, cfg, config)
     print(text)
     (folder / "results.md").write_text(text)

@@ -160,6 +160,12 @@ class Task:
         """Draw a scored run's plots into ``folder``; return their file names."""
         return []
 
+    solvable: ClassVar[bool] = False  # whether ``solved`` can tell (train's stop_when_solved)
+
+    def solved(self, env: Any, policy: Policy) -> bool:
+        """Whether ``policy`` solves the task in ``env`` (built by ``make_env``), exactly: training may stop."""
+        raise NotImplementedError
+
     def learner_policy(self, policy: Policy, cfg: Any) -> Policy:
         """A trained policy as the scoring code drives it: a network fed one-hot discrete observations."""
         env = self.make_env(cfg)

@@ -26,7 +26,7 @@ from experiments.tasks.obstacle_avoidance import EPUCK_BOX, ObstacleAvoidanceEnv
 from experiments.tasks.obstacle_avoidance import TASK as AVOIDANCE
 from marl import caps
 from robots import consensus
-from robots.consensus import ConsensusEnv, ConsensusProtocol, run_protocol_episode, transfer
+from robots.consensus import ADDITIONS, ConsensusEnv, ConsensusProtocol, run_protocol_episode, transfer
 
 
 @dataclass
@@ -50,7 +50,12 @@ class ConsensusProtocolSchema:
 
     name: str = "consensus_protocol"
     q_table: str | None = None  # an algo=q_table checkpoint trained on env=obstacle_avoidance (required)
+    # The additions to the seed's protocol (robots/consensus/protocol.py); all false: the seed's protocol alone.
     commit_side: bool = True  # a detour keeps the side of its first turn; False: every turn the table's greedy one
+    formation_slots: bool = True  # after consensus each robot heads for its own slot beside the destination
+    leader_slowdown: bool = True  # a robot ahead of the others slows down until they catch up
+    regroup: bool = True  # consensus latches until the team spreads beyond 0.5 m; False: re-meet beyond meet_distance
+    fallback_turn: bool = True  # an unlearnt table row turns away from the nearest reading; False: its first turn
 
 
 # -- seed 003's transfer: the avoidance table of one robot, a copy for every robot -----------------
@@ -82,7 +87,12 @@ def consensus_protocol(cfg: ConsensusProtocolSchema, env_cfg: ConsensusEnvSchema
     q = avoidance_table(str(cfg.q_table), env_cfg)
     agents = [f"robot_{k}" for k in range(env_cfg.robots)]  # ConsensusEnv's agent names
     tables = dict(zip(agents, transfer(q, env_cfg.robots)))
-    return ConsensusProtocol(tables, meet_distance=env_cfg.meet_distance, commit_side=cfg.commit_side)
+    return ConsensusProtocol(tables, meet_distance=env_cfg.meet_distance, **protocol_flags(cfg))
+
+
+def protocol_flags(cfg: Any) -> dict[str, bool]:
+    """The protocol's on/off keys (the seed's additions and the fallback turn) as ``cfg`` has them."""
+    return {key: bool(getattr(cfg, key)) for key in (*ADDITIONS, "fallback_turn")}
 
 
 class ConsensusTask(Task):

@@ -34,15 +34,25 @@ class WarehouseEnvSchema(warehouse.WarehouseConfig):
 
 
 def greedy_path(env: Any, policy: Policy, start: Cell) -> tuple[list[Cell], float, bool]:
-    """The cells the policy visits from ``start`` until a terminal cell or the step cap; its return; goal reached?"""
+    """The cells the policy visits from ``start`` until a terminal cell or the step cap; its return; goal reached?
+
+    A greedy policy is a function of the cell, so a path that comes back to a cell loops until the
+    step cap: it stops there, with the return the rest of the loop would have added (an aisle's
+    reward per step left)."""
     policy.reset()
     obs, info = env.reset(options={"start": start})
+    config = env.unwrapped.config
     cells, total, done = [tuple(info["cell"])], 0.0, False
+    seen = {cells[0]}
     while not done:
         obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
-        cells.append(tuple(info["cell"]))
+        cell = tuple(info["cell"])
+        cells.append(cell)
         total += float(reward)
         done = terminated or truncated
+        if not done and cell in seen:
+            return cells, total + config.aisle_reward * (config.max_steps - int(info["steps"])), False
+        seen.add(cell)
     return cells, total, bool(info["reached_goal"])
 
 
@@ -73,6 +83,11 @@ class WarehouseTask(Task):
     schema = WarehouseEnvSchema
     benchmark = "tabular Q-learning's wall time to the shortest path from every free cell"
     has_paths = True
+    solvable = True
+
+    def solved(self, env: Any, policy: Policy) -> bool:
+        """Every free cell's greedy path is a breadth-first-search shortest path."""
+        return warehouse_metrics(env, policy)["optimal_path_fraction"] == 1.0
 
     def check(self, cfg: WarehouseEnvSchema) -> None:
         warehouse.validate(self.robot_config(cfg))

@@ -21,7 +21,7 @@ from marl.fuzzy.coordination import RolloutSynchroniser
 from marl.fuzzy.fuzzy_q import FuzzyQ, FuzzyQIteration
 from marl.fuzzy.membership import GaussianPartition, Partition, TriangularPartition
 from marl.fuzzy.wolf_phc import WoLFConfig, WoLFSweeps
-from marl.learner import Callback, Learner
+from marl.learner import Callback, Learner, StopTraining
 from marl.model import AgentModel
 
 BatchPolicy = Callable[[np.ndarray], np.ndarray]
@@ -92,7 +92,14 @@ class FuzzyQLearner(Learner):
         return change <= self.cfg.xi
 
     def train(self, frames: int, callbacks: Sequence[Callback] = ()) -> None:
-        """Sweeps until ``frames`` more frames, convergence or ``algo.max_iterations`` sweeps in all."""
+        """Sweeps until ``frames`` more frames, convergence or ``algo.max_iterations`` sweeps in all
+        (or a callback raises ``StopTraining``)."""
+        try:
+            self._sweeps(frames, callbacks)
+        except StopTraining:
+            pass
+
+    def _sweeps(self, frames: int, callbacks: Sequence[Callback]) -> None:
         if self._solver is None:
             self._solver = self._make_solver()
         budget = self.frames_done + frames

@@ -15,7 +15,7 @@ from gymnasium.envs.registration import register, registry
 from robots.consensus.arena import OBSTACLE_KIND, WALL_KIND, Arena, ArenaConfig, build_arena
 from robots.consensus.avoidance_env import AvoidanceConfig, ObstacleAvoidanceEnv
 from robots.consensus.env import ConsensusConfig, ConsensusEnv, run_protocol_episode, run_team_episode
-from robots.consensus.protocol import ConsensusProtocol
+from robots.consensus.protocol import ADDITIONS, SEED_PROTOCOL, ConsensusProtocol
 from robots.consensus.qtable_io import load_q_table, save_q_table, transfer
 from robots.consensus.turns import (
     ACTION_NAMES,
@@ -42,7 +42,9 @@ __all__ = [
     "AvoidanceConfig",
     "ConsensusConfig",
     "ConsensusEnv",
+    "ADDITIONS",
     "ConsensusProtocol",
+    "SEED_PROTOCOL",
     "Maneuver",
     "ObstacleAvoidanceEnv",
     "build_arena",

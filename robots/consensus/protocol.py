@@ -5,23 +5,36 @@ Per robot and control step, reading only each agent's ``info`` (``gps``, ``compa
 
 1. An avoidance turn under way (``turns.Maneuver``: spin, then ``forward_distance`` ahead) goes on.
 2. Else, if the obstacle threshold holds, the Q-table's greedy turn for the current state starts
-   one. A row never learnt (all values equal) falls back to ``turns.default_turn``.
-3. Else, before consensus: head for the mean position of the other robots.
-4. After consensus (every pair within ``meet_distance``, latched): head for the destination,
-   each robot for its own slot ``formation_spacing / 2`` from it, on the side it held when
-   consensus was reached, so the team arrives side by side instead of converging on one
-   point. A robot more than ``lead_slack`` closer to its slot than the others' mean slows
-   down (to a stop at twice that lead) until they catch up; if the team spreads beyond
-   ``regroup_distance`` it meets again first.
+   one. For a row never learnt (all values equal) the seed uses "predefined actions or default
+   behavior" without saying which; ours is ``turns.default_turn`` (``fallback_turn``; off, the
+   row's first turn, as an argmax over equal values gives).
+3. Else, while any two robots are more than ``meet_distance`` apart: head for the mean position
+   of the other robots.
+4. Else (consensus): head for the destination.
 
 Heading for a point: spin on the spot while the heading error exceeds ``turn_in_place_deg``,
-else drive at full speed steering proportionally to the error.
+else drive at full speed steering proportionally to the error (the seed rotates to face the
+target and then drives, with no numbers given).
 
-``commit_side`` (default True) is the one addition to the seed. A purely reactive avoider that
-re-aims at a goal straight behind an obstacle dithers: each re-aim makes the obstacle look to
-be on the other side, so the next turn undoes the last. With ``commit_side``, the first turn
-of a detour fixes its side (left or right), later turns take the best Q-value *on that side*,
-and the detour ends after ``detour_clear`` metres driven without the threshold holding.
+That much is the seed's protocol (its Algorithm 2). Four additions, each a flag, on by default;
+``SEED_PROTOCOL`` turns them all off:
+
+- ``commit_side``: a purely reactive avoider that re-aims at a goal straight behind an obstacle
+  dithers: each re-aim makes the obstacle look to be on the other side, so the next turn undoes
+  the last. With it, the first turn of a detour fixes its side (left or right), later turns
+  take the best Q-value *on that side*, and the detour ends after ``detour_clear`` metres
+  driven without the threshold holding.
+- ``formation_slots``: after consensus each robot heads for its own slot ``formation_spacing / 2``
+  from the destination, on the side it held when consensus was reached, so the team arrives
+  side by side instead of converging on one point.
+- ``leader_slowdown``: a robot more than ``lead_slack`` closer to its slot than the others' mean
+  slows down (to a stop at twice that lead) until they catch up.
+- ``regroup``: consensus latches; the team meets again only once it spreads beyond
+  ``regroup_distance``, and drives on when back within ``meet_distance`` (hysteresis). Off, the
+  seed's rule: meet again whenever any pair is more than ``meet_distance`` apart.
+
+``turn_counts`` counts, since the last ``reset``, the turns taken from the table, from the
+fallback, and from an unlearnt row's first turn.
 """
 
 from __future__ import annotations
@@ -48,6 +61,10 @@ from robots.consensus.turns import (
 from robots.drive import EPUCK, DriveParams
 
 Policy = Callable[[np.ndarray], int]
+
+ADDITIONS = ("commit_side", "formation_slots", "leader_slowdown", "regroup")
+SEED_PROTOCOL = dict.fromkeys(ADDITIONS, False)  # seed 003's protocol alone: ConsensusProtocol(q, **SEED_PROTOCOL)
+TURN_SOURCES = ("table", "fallback", "unlearnt_first")  # the keys of ConsensusProtocol.turn_counts
 
 
 @dataclass
@@ -99,6 +116,10 @@ class ConsensusProtocol:
         steering_gain: float = 3.0,
         commit_side: bool = True,
         detour_clear: float = 0.4,
+        formation_slots: bool = True,
+        leader_slowdown: bool = True,
+        regroup: bool = True,
+        fallback_turn: bool = True,
         params: DriveParams = EPUCK,
     ) -> None:
         if isinstance(q_table, Mapping):
@@ -131,14 +152,29 @@ class ConsensusProtocol:
         self.regroup_distance = float(regroup_distance)
         self.turn_in_place = math.radians(turn_in_place_deg)
         self.steering_gain = float(steering_gain)
+        for key, flag in (
+            ("commit_side", commit_side),
+            ("formation_slots", formation_slots),
+            ("leader_slowdown", leader_slowdown),
+            ("regroup", regroup),
+            ("fallback_turn", fallback_turn),
+        ):
+            if not isinstance(flag, bool | np.bool_):
+                raise ConfigError(key, f"must be true or false, got {flag!r}")
         self.commit_side = bool(commit_side)
         self.detour_clear = float(detour_clear)
+        self.formation_slots = bool(formation_slots)
+        self.leader_slowdown = bool(leader_slowdown)
+        self.regroup = bool(regroup)
+        self.fallback_turn = bool(fallback_turn)
         self.params = params
         self.team = _TeamState()
+        self.turn_counts = dict.fromkeys(TURN_SOURCES, 0)
 
     def reset(self) -> None:
-        """Forget every robot's turn, detour and slot, and the consensus latch."""
+        """Forget every robot's turn, detour and slot, the consensus latch and the turn counts."""
         self.team = _TeamState()
+        self.turn_counts = dict.fromkeys(TURN_SOURCES, 0)
 
     @property
     def met(self) -> bool:
@@ -160,16 +196,22 @@ class ConsensusProtocol:
         allowed = [a for a in range(NUM_ACTIONS) if side == 0 or np.sign(TURN_DEGREES[a]) == side]
         table = self.table_for(agent)
         if callable(table):
+            self.turn_counts["table"] += 1
             action = int(table(levels))
             if action in allowed:
                 return action
             return max(allowed, key=lambda a: abs(TURN_DEGREES[a]))
         row = table[state_index(levels)]
         if np.all(row == row[0]):
+            if not self.fallback_turn:
+                self.turn_counts["unlearnt_first"] += 1
+                return allowed[0]
+            self.turn_counts["fallback"] += 1
             action = default_turn(readings)
             if action in allowed:
                 return action
             return next(a for a in allowed if abs(TURN_DEGREES[a]) == abs(TURN_DEGREES[action]))
+        self.turn_counts["table"] += 1
         return max(allowed, key=lambda a: row[a])
 
     # -- control ----------------------------------------------------------------------------
@@ -184,7 +226,8 @@ class ConsensusProtocol:
             self.team.met = True
             self._assign_slots(pos)
         if self.team.met:
-            if spread > self.regroup_distance:
+            apart = spread > (self.regroup_distance if self.regroup else self.meet_distance)
+            if apart:
                 self.team.regrouping = True
             elif self.team.regrouping and spread <= self.meet_distance:
                 # The robots may have swapped sides on the way: slots from before would cross paths.
@@ -200,7 +243,8 @@ class ConsensusProtocol:
             if norm < 1e-6:
                 angle = math.tau * k / len(pos)
                 offset, norm = np.array([math.cos(angle), math.sin(angle)]), 1.0
-            self.team.robots[agent].slot = offset / norm * (self.formation_spacing / 2 if len(pos) > 1 else 0.0)
+            radius = self.formation_spacing / 2 if len(pos) > 1 and self.formation_slots else 0.0
+            self.team.robots[agent].slot = offset / norm * radius
 
     def _control(self, agent: str, info: Mapping[str, Any], pos: Mapping[str, np.ndarray]) -> tuple[float, float]:
         me = self.team.robots[agent]
@@ -239,7 +283,7 @@ class ConsensusProtocol:
         mine = math.dist(p, target)
         theirs = np.mean([math.dist(pos[a], destination + self.team.robots[a].slot) for a in pos if a != agent])
         lead = theirs - mine
-        scale = min(1.0, max(0.0, 2.0 - lead / self.lead_slack))
+        scale = min(1.0, max(0.0, 2.0 - lead / self.lead_slack)) if self.leader_slowdown else 1.0
         return self._drive_to(p, heading, target, scale, dt)
 
     def _drive_to(

@@ -30,6 +30,7 @@ from robots.warehouse.layout import (
     DEFAULT_ROWS,
     GridMap,
     free_cells,
+    map_text,
     parse_map,
     render_ascii,
 )
@@ -41,7 +42,7 @@ ACTION_HELP = ", ".join(f"{i} {name}" for i, name in enumerate(ACTIONS))
 class WarehouseConfig:
     """Parameters of the warehouse task. Defaults follow seed 001 (SPEC, warehouse)."""
 
-    map: str | None = None  # the layout as text (see robots.warehouse.layout); None: DEFAULT_MAP
+    map: str | None = None  # the layout as text, or a text file's path (robots.warehouse.layout); None: DEFAULT_MAP
     rows: int = DEFAULT_ROWS  # the map must have exactly this many rows ...
     cols: int = DEFAULT_COLS  # ... and this many cells in each
     max_steps: int = 1000  # steps before an episode is truncated; the seed has no cap
@@ -67,7 +68,7 @@ def validate(cfg: WarehouseConfig) -> GridMap:
             f"the default layout is {DEFAULT_ROWS} x {DEFAULT_COLS}; give a {cfg.rows} x {cfg.cols} map "
             f"for rows={cfg.rows}, cols={cfg.cols}",
         )
-    grid = parse_map(DEFAULT_MAP if cfg.map is None else cfg.map, cfg.rows, cfg.cols)
+    grid = parse_map(DEFAULT_MAP if cfg.map is None else map_text(cfg.map), cfg.rows, cfg.cols)
     if cfg.start is not None:
         grid.require_cell(cfg.start, "start")
     return grid

@@ -30,7 +30,7 @@ def generate_layout(
     cols: int = DEFAULT_COLS,
     *,
     goal_col: int | None = None,
-    loop_prob: float = 0.0,
+    loop_prob: float = 0.5,
 ) -> str:
     """A random valid warehouse map (text, no trailing newline) of ``rows`` x ``cols`` cells.
 
@@ -38,8 +38,8 @@ def generate_layout(
     main aisle below it down the grid; a front aisle in row 1 and cross aisles at random depths
     (3 to 8 rows apart); from each of these, 1-wide pick aisles of random depth hang down
     between racks 2 or 3 cells thick, and now and then a bulk block has no pick aisle at all.
-    As in the default layout the aisle network is a tree, except that each pick aisle runs
-    through to the next cross aisle, closing a loop, with probability ``loop_prob``.
+    Each pick aisle runs through to the next cross aisle, closing a loop round its racks, with
+    probability ``loop_prob`` (0.5); otherwise it is a dead end. ``loop_prob=0`` gives a tree.
     """
     rng = np.random.default_rng(rng)
     rows = _integer("rows", rows, 6)

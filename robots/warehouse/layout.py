@@ -5,24 +5,20 @@ A map is text, one line per grid row (row 0 at the top) and one character per ce
 terminal, +100). Exactly one goal; every aisle cell must reach it through aisle cells.
 
 The default layout (``DEFAULT_MAP``, 26 x 26, goal (0, 13)) stands in for seed 001's Fig. 1, which
-the text does not give. It is designed, not copied:
+the text does not give. It is designed, not copied, as a warehouse is laid out:
 
 - row 0 is the wall behind the packaging area, shelved except the goal (0, 13);
 - row 1 is the front aisle, row 13 the main cross aisle, row 24 the back aisle; column 13 is the
   main aisle joining them to the goal; the outer columns 0 and 25 and row 25 are wall racks;
-- between them stand two blocks of 2-deep racks (rows 2-10 and 14-22) with 1-wide pick aisles
-  in columns 1, 4, 7, 10, 16, 19 and 22, each entered from the aisle above it and closed at its
-  other end (rows 11-12 and 23 are end racks). So the aisle network is a tree: from each cell
-  there is one way to the goal that does not double back.
+- between them stand two blocks of 2-deep racks (rows 2-12 and 14-23) with 1-wide pick aisles in
+  columns 1, 4, 7, 10, 16, 19 and 22 that run from one cross aisle through to the next (column 13,
+  the main aisle, is one of them).
 
-Why a tree: with Q initialised to 0 and the best action taken 90% of the time (the seed's
-epsilon), tabular Q-learning keeps the first route it finds to a cell of positive value. Where
-two routes lead round a rack, 10,000 episodes left cells on a route 2-4 moves longer than the
-shortest: up to 10 of 288 per seed, in 7 of 8 seeds, on a variant of this layout whose pick
-aisles run through to the cross aisles. On this layout every free cell's greedy path is a
-shortest path (20 of 20 seeds; ``generate_layout`` trees likewise, 15 of 15). The longest
-shortest path is 36 moves, from (24, 1); seed 001's example starts (13, 15) and (24, 15) are
-aisle cells, 15 and 26 moves from the goal. 219 of the 676 cells are aisles.
+So there are loops round every rack block: most cells have two or more ways to the goal, one of
+them the shortest, and a learner must find which (on a map without loops every way that does not
+double back is the shortest). 240 of the 676 cells are aisles; the longest shortest path is 36
+moves, from (24, 1); seed 001's example starts (13, 15) and (24, 15) are 15 and 26 moves from
+the goal.
 """
 
 from __future__ import annotations
@@ -30,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from operator import index as as_index
+from pathlib import Path
 
 import numpy as np
 
@@ -41,15 +38,9 @@ DEFAULT_ROWS = DEFAULT_COLS = 26
 DEFAULT_GOAL = (0, 13)
 
 _RACKS = "#.##.##.##.##.##.##.##.###"
-_END_RACK = "#############.############"
 _AISLE = "#........................#"
 DEFAULT_MAP = "\n".join(
-    ["#############G############", _AISLE]
-    + [_RACKS] * 9
-    + [_END_RACK] * 2
-    + [_AISLE]
-    + [_RACKS] * 9
-    + [_END_RACK, _AISLE, "#" * 26]
+    ["#############G############", _AISLE] + [_RACKS] * 11 + [_AISLE] + [_RACKS] * 10 + [_AISLE, "#" * 26]
 )
 
 
@@ -162,6 +153,18 @@ class GridMap:
         return f"GridMap({self.rows} x {self.cols}, goal={self.goal}, {int((self.cells == AISLE).sum())} free cells)"
 
 
+def map_text(value: str) -> str:
+    """A map given as its text, or as the path of a text file holding it (one line per row)."""
+    if not isinstance(value, str) or "\n" in value:
+        return value  # parse_map says what is wrong with a non-text map
+    path = Path(value).expanduser()
+    if path.is_file():
+        return path.read_text()
+    if value.strip() and set(value.strip()) <= set(SYMBOLS):
+        return value  # a map of one row
+    raise ConfigError("map", f"no map file at {value!r}: give the layout's text, or the path of a text file")
+
+
 def parse_map(text: str, rows: int = DEFAULT_ROWS, cols: int = DEFAULT_COLS) -> GridMap:
     """Parse a text map (see the module doc) that must be ``rows`` x ``cols``; ConfigError with key ``map``.
 
@@ -195,6 +198,13 @@ def default_map() -> GridMap:
 def free_cells(grid: GridMap) -> list[Cell]:
     """Every aisle cell (the possible starts), row by row."""
     return [(int(r), int(c)) for r, c in np.argwhere(grid.cells == AISLE)]
+
+
+def independent_loops(grid: GridMap) -> int:
+    """How many independent loops the aisle network has (its cycle rank): 0 for a tree."""
+    open_cells = grid.cells != SHELF
+    edges = int((open_cells[1:] & open_cells[:-1]).sum() + (open_cells[:, 1:] & open_cells[:, :-1]).sum())
+    return edges - int(open_cells.sum()) + 1  # the open cells form one connected network (checked on parsing)
 
 
 def render_ascii(grid: GridMap, path: Iterable[Sequence[int]] | None = None, agent: Sequence[int] | None = None) -> str:
