@@ -1,5 +1,7 @@
-"""Model-based policies, pure numpy: IDM, FollowerStopper and PI with saturation; a rule-based highway driver."""
+"""Model-based policies, pure numpy: IDM, FollowerStopper and PI with saturation; a rule-based highway driver;
+a constant acceleration (the trivial baseline)."""
 
+from controllers.constant import ConstantAccel
 from controllers.follower_stopper import FollowerStopper, FollowerStopperParams
 from controllers.highway_rules import HighwayRules, HighwayRulesParams
 from controllers.idm import IDMController, IDMParams, equilibrium_speed, idm_accel
@@ -7,6 +9,7 @@ from controllers.pi_saturation import PISaturation, PISaturationParams
 from controllers.policy import PerAgent, Policy
 
 __all__ = [
+    "ConstantAccel",
     "FollowerStopper",
     "FollowerStopperParams",
     "HighwayRules",

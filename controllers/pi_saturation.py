@@ -5,10 +5,11 @@ catch-up term v_catch * clip((dx - s_lower) / (s_upper - s_lower), 0, 1). The co
 with the leader's speed by alpha = clip((dx - dx_safe) / gamma, 0, 1), with
 dx_safe = max(2 dv, safe_gap_min) and dv = v_lead - v, and low-pass filters it by
 beta = 1 - alpha / 2. The seed's
-table is garbled; the defaults are Flow's (SPEC.md) except ``safe_gap_min``. With Flow's 4 m an
-AV that takes over inside a jam (standstill gaps of about s0 = 2 m) has alpha = 0 for good: it
-copies its leader's speed and never opens the gap it needs. With 1 m it dissolves the wave and
-settles at 4.81 m/s on the 260 m ring, beside the seed's 4.85 m/s.
+table is garbled; the defaults are Flow's and the literature's (SPEC.md), ``safe_gap_min`` 4 m
+included. With 4 m an AV that takes over inside a jam (standstill gaps of about s0 = 2 m) has
+alpha = 0 for good: it copies its leader's speed and never opens the gap it needs. With
+``safe_gap_min=1`` (a changed parameter, which tables name in the row) it dissolves the wave
+under the seed's fail-safe.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ class PISaturationParams:
     s_lower: float = 7.0  # m
     s_upper: float = 30.0  # m
     v_catch: float = 1.0  # m/s
-    safe_gap_min: float = 1.0  # m (Flow: 4; see the module docstring)
+    safe_gap_min: float = 4.0  # m (Flow's and the literature's; see the module docstring)
 
     def validate(self, key: str = "controller") -> None:
         """Raise ConfigError at ``key.<field>`` for a value the controller cannot use."""

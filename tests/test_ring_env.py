@@ -7,6 +7,7 @@ from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test, parallel_seed_test
 
 import sumo_nets  # noqa: F401  (registers the Gymnasium ids)
+from controllers.errors import ConfigError
 from sumo_nets import ring_multi
 from sumo_nets.ring import RingEnv, RingParallelEnv
 from tests.subprocess_env import SubprocessParallelEnv
@@ -123,8 +124,39 @@ def test_failsafe_keeps_full_throttle_av_from_rear_ending():
         env.close()
 
 
+def full_throttle_gaps(**overrides) -> tuple[np.ndarray, np.ndarray]:
+    """The AV's gaps and speeds over an episode of +1 m/s^2 commands."""
+    env = RingEnv(warmup_s=30.0, horizon_s=120.0, **overrides)
+    try:
+        env.reset(seed=0)
+        gaps, speeds, done = [], [], False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.array([1.0], np.float32))
+            gaps.append(info["gap"])
+            speeds.append(info["speed"])
+            done = terminated or truncated
+        assert not terminated
+        return np.array(gaps), np.array(speeds)
+    finally:
+        env.close()
+
+
+def test_default_failsafe_keeps_the_humans_time_headway_and_the_seeds_lets_the_av_tailgate():
+    gaps, speeds = full_throttle_gaps()
+    moving = speeds > 0.5
+    assert (gaps[moving] / speeds[moving]).min() >= 1.0  # av_min_time_headway, on top of s0 = 2 m
+    assert (gaps[100:] >= 2.0 + 1.0 * speeds[100:] - 0.05).all()  # after 10 s of braking towards it
+    seed_gaps, _ = full_throttle_gaps(failsafe="seed")
+    assert seed_gaps[100:].min() < 1.5 < gaps[100:].min()
+
+
+def test_bad_failsafe_is_refused_with_the_key():
+    with pytest.raises(ConfigError, match="failsafe: must be one of time_headway, seed, off"):
+        RingEnv(failsafe="yes")
+
+
 def test_without_failsafe_a_crash_is_detected_counted_and_ends_the_episode():
-    env = RingEnv(warmup_s=30.0, horizon_s=120.0, failsafe=False)
+    env = RingEnv(warmup_s=30.0, horizon_s=120.0, failsafe="off")
     try:
         env.reset(seed=0)
         done = False

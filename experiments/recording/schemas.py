@@ -118,6 +118,7 @@ VEHICLES = _obj(
         "speed": {**_array(NUMBER), "description": "m/s"},
         "accel": {**_array(NUMBER), "description": "m/s^2 over the last step"},
         "is_av": _array(BOOLEAN),
+        "fuel": {**_array(NUMBER), "description": "ring: mg/s (SUMO's emission model), when the env measures it"},
     },
     "tmarl.Vehicles",
 )

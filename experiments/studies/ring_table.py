@@ -45,7 +45,7 @@ class TableRowSchema:
     name: str = ""  # the controller (controller rows) or the algo (learner rows)
     env: str = "ring"
     frames: int = 0  # learner rows: training frames per seed
-    overrides: list[str] = field(default_factory=list)  # learner rows: extra experiments.train overrides
+    overrides: list[str] = field(default_factory=list)  # learners: extra train overrides; controllers: controller.*
     seed_value: float | None = None  # the thesis' own Table 4.10 number; None where it has none
 
 
@@ -58,6 +58,7 @@ class RingTableSchema:
     eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     checkpoint: str = "best"  # best: best evaluation return during training (seeds 1000+); or last
     train_overrides: list[str] = field(default_factory=list)  # applied to every training run
+    env_overrides: list[str] = field(default_factory=lambda: ["env.failsafe=seed"])  # every row's env
     parallel: int = 1  # training runs at once (Hydra's joblib launcher); each uses collector.workers cores
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
 
@@ -68,7 +69,14 @@ CHECKPOINTS = ("best", "last")
 
 def train_overrides(row: Any, cfg: Any) -> list[str]:
     """The row's `experiments.train` overrides, without seed and output folder."""
-    return [f"algo={row.name}", f"env={row.env}", f"frames={row.frames}", *cfg.train_overrides, *row.overrides]
+    return [
+        f"algo={row.name}",
+        f"env={row.env}",
+        *cfg.env_overrides,
+        f"frames={row.frames}",
+        *cfg.train_overrides,
+        *row.overrides,
+    ]
 
 
 def check(table: DictConfig) -> None:
@@ -95,11 +103,11 @@ def check(table: DictConfig) -> None:
             configs.algo_config(train_cfg.algo, task, env)
             configs.collector_config(train_cfg.collector)
         else:
-            task, env = configs.env_config(compose("train", overrides=[f"env={row.env}"]).env)
+            task, env = configs.env_config(compose("train", overrides=[f"env={row.env}", *cfg.env_overrides]).env)
             if not isinstance(task, RingTask):
                 raise ConfigError(f"{key}.env", f"the table is on the ring protocol (got {row.env})")
             if row.kind == "controller":
-                node = compose("evaluate", overrides=[f"controller={row.name}"]).controller
+                node = compose("evaluate", overrides=[f"controller={row.name}", *row.overrides]).controller
                 configs.controller_config(node, task, env, key=f"{key}.name")
     configs.protocol_config(OmegaConf.structured(cfg.protocol), key="study.protocol")
 
@@ -132,8 +140,8 @@ class Table:
         return runs
 
     def controller(self, name: str, row: Any) -> list[dict[str, Any]]:
-        task, env_cfg = configs.env_config(compose("train", overrides=[f"env={row.env}"]).env)
-        node = compose("evaluate", overrides=[f"controller={row.name}"]).controller
+        task, env_cfg = configs.env_config(compose("train", overrides=[f"env={row.env}", *self.cfg.env_overrides]).env)
+        node = compose("evaluate", overrides=[f"controller={row.name}", *row.overrides]).controller
         policy = configs.make_controller(task, configs.controller_config(node, task, env_cfg), env_cfg)
         runs = self.evaluate(task, env_cfg, policy, name, plot=True)
         return [dict(r, seed=s) for r, s in zip(runs, self.eval_seeds)]
@@ -208,7 +216,7 @@ def markdown(rows: list[dict[str, Any]], cfg: Any) -> str:
         f"Saturated velocity and speed std (m/s) on the ring protocol ({cfg.protocol.override_s:g} s IDM, then "
         f"{cfg.protocol.control_s:g} s of control, last {cfg.protocol.window_s:g} s measured); profile "
         f"`{cfg.profile}`, checkpoint `{cfg.checkpoint}` (the last column: `last.pt`), evaluation seeds "
-        f"{list(cfg.eval_seeds)}.",
+        f"{list(cfg.eval_seeds)}; every row's env: {' '.join(cfg.env_overrides) or 'the defaults'}.",
         "",
         "| row | env | saturated velocity | speed std | seed's Table 4.10 | collisions | over | last.pt velocity |",
         "|---|---|---|---|---|---|---|---|",

@@ -16,6 +16,7 @@ from omegaconf import DictConfig
 from pettingzoo import ParallelEnv
 
 from controllers import (
+    ConstantAccel,
     FollowerStopper,
     FollowerStopperParams,
     IDMController,
@@ -30,6 +31,7 @@ from experiments.tasks.base import ControllerSpec, Scored, Task
 from experiments.tasks.ring_plots import space_time, velocity
 from experiments.tasks.ring_protocol import Trajectory, episode_return, mean_metrics, protocol_overrides, ring_metrics
 from experiments.tasks.ring_protocol import run_episode as run_protocol_episode
+from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingConfig, RingEnv, validate
 
@@ -56,6 +58,14 @@ class PISaturationSchema(PISaturationParams):
     name: str = "pi_saturation"
 
 
+@dataclass
+class ConstantAccelSchema:
+    """The AV commands ``accel`` m/s^2 at every step (the trivial baseline)."""
+
+    name: str = "constant_accel"
+    accel: float = 0.0  # m/s^2, within [-env.max_accel, env.max_accel]
+
+
 def env_idm_params(env: RingConfig) -> IDMParams:
     h = env.human
     return IDMParams(h.v0, h.s0, h.time_headway, h.accel, h.decel, h.delta)
@@ -65,6 +75,16 @@ def needs_continuous(controller: Any, env: RingConfig, key: str) -> None:
     if env.action != "continuous":
         raise ConfigError(
             "env.action", f"controller={controller.name} commands accelerations: needs continuous (got {env.action})"
+        )
+
+
+def constant_accel_check(controller: Any, env: RingConfig, key: str) -> None:
+    needs_continuous(controller, env, key)
+    if abs(controller.accel) > env.max_accel:
+        raise ConfigError(
+            f"{key}.accel",
+            f"must be in [-env.max_accel, env.max_accel] = [-{env.max_accel}, {env.max_accel}] m/s^2 "
+            f"(got {controller.accel})",
         )
 
 
@@ -86,13 +106,18 @@ RING_CONTROLLERS = {
     "idm": ControllerSpec(IDMControllerSchema, idm, check=needs_continuous),
     "follower_stopper": ControllerSpec(FollowerStopperSchema, follower_stopper, check=needs_continuous),
     "pi_saturation": ControllerSpec(PISaturationSchema, pi_saturation, check=needs_continuous),
+    "constant_accel": ControllerSpec(
+        ConstantAccelSchema, lambda cfg, env: ConstantAccel(cfg.accel), check=constant_accel_check
+    ),
 }
+
+CONTROLLERS = {**RING_CONTROLLERS, "untrained": untrained_controller()}
 
 
 class RingTask(Task):
     name = "ring"
     schema = RingEnvSchema
-    controllers = RING_CONTROLLERS
+    controllers = CONTROLLERS
     hints: ClassVar = {caps.DISCRETE_ACTIONS: ("env.action", "env.action=discrete")}
     default_episodes = 1  # one protocol episode per evaluation seed
     compare_columns = (

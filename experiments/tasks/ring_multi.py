@@ -11,14 +11,20 @@ from typing import Any
 from experiments.tasks import register
 from experiments.tasks.base import per_agent
 from experiments.tasks.ring import RING_CONTROLLERS, RingEnvSchema, RingTask
+from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingParallelEnv, validate
+
+CONTROLLERS = {
+    **{name: per_agent(spec) for name, spec in RING_CONTROLLERS.items()},
+    "untrained": untrained_controller(),  # a multi-agent learner's network drives every AV itself
+}
 
 
 class RingMultiTask(RingTask):
     name = "ring_multi"
     schema = RingEnvSchema
-    controllers = {name: per_agent(spec) for name, spec in RING_CONTROLLERS.items()}
+    controllers = CONTROLLERS
     benchmark = ""  # the ring's benchmark times the one-AV env (experiments.bench env=ring)
 
     def check(self, cfg: RingEnvSchema) -> None:

@@ -2,9 +2,9 @@
 trajectory and metrics rebuilt from them (the replay).
 
 The ring is tapped as a ``RingSimulation`` step listener, so the IDM override (the env's warm-up,
-inside ``reset``) is recorded too. ``/vehicles`` holds every step's positions, speeds and
-accelerations at full precision, so ``ring_metrics`` on the rebuilt ``Trajectory`` gives the live
-run's numbers.
+inside ``reset``) is recorded too. ``/vehicles`` holds every step's positions, speeds,
+accelerations and (when the env measures it) fuel rates at full precision, so ``ring_metrics``
+on the rebuilt ``Trajectory`` gives the live run's numbers.
 """
 
 from __future__ import annotations
@@ -34,7 +34,8 @@ class RingEncoder:
     def __call__(
         self, ns: int, episode: int, time: float, arrays: bytes, collisions: int, controlled: bool
     ) -> Messages:
-        positions, speeds, accels = np.frombuffer(arrays).reshape(3, -1)
+        rows = np.frombuffer(arrays).reshape(-1, len(self.ids))
+        positions, speeds, accels = rows[:3]
         x, y = self.geometry.xy(positions)
         message = {
             "episode": episode,
@@ -51,6 +52,8 @@ class RingEncoder:
             "accel": accels.tolist(),
             "is_av": list(self.is_av),
         }
+        if len(rows) > 3:  # the env measures fuel (mg/s per vehicle)
+            message["fuel"] = rows[3].tolist()
         yield "/vehicles", "tmarl.Vehicles", message
         yield "/scene", "foxglove.SceneUpdate", self.scene(ns, x, y, self.geometry.heading(positions), self.is_av)
 
@@ -86,7 +89,8 @@ class RingTap(NoTap):
             self._key = rec.encoder(encoder)
         ns = rec.time_ns(state.time)
         # One bytes object, not three arrays: the cheapest thing to hand to the writer process.
-        arrays = np.concatenate((state.positions, state.speeds, state.accels)).tobytes()
+        fuel = () if state.fuel is None else (state.fuel,)
+        arrays = np.concatenate((state.positions, state.speeds, state.accels, *fuel)).tobytes()
         rec.call(self._key, ns, rec.episode, state.time, arrays, state.collisions, state.controlled)
 
 
@@ -102,6 +106,8 @@ def ring_trajectory(recording: Recording) -> Trajectory:
         trajectory.accels.append(np.asarray(m["accel"]))
         trajectory.collisions.append(m["collisions"])
         trajectory.controlled.append(m["controlled"])
+        if "fuel" in m:
+            trajectory.fuel.append(np.asarray(m["fuel"]))
     return trajectory
 
 

@@ -36,8 +36,12 @@ class RingConfig:
     action_repeat: int = 1  # SUMO steps per decision: the AVs decide every action_repeat * step_length s
     accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
     step_length: float = 0.1  # s
-    failsafe: bool = True  # cap AV speed so it can always stop behind its leader
+    # time_headway: the AV can always stop behind its leader and keeps >= human.s0 + av_min_time_headway * v
+    # to it; seed: the seed's rule, the stop only (1 m margin); off: none (a crash ends the episode)
+    failsafe: str = "time_headway"
+    av_min_time_headway: float = 1.0  # s, the humans' IDM T
     failsafe_decel: float = 4.5  # m/s^2, braking the fail-safe assumes of AV and leader
+    measure_fuel: bool = False  # read SUMO's fuel rate (default emission class) per vehicle and step into the state
     obs_speed_scale: float = 15.0  # m/s; observation = speed / scale (Flow's choice)
     # m; observation = gap / scale. Flow divides by 270 m, which squeezes the gaps that matter
     # (2-20 m) into 0.01-0.07; 30 m keeps them near 0.1-1 for the network.
@@ -46,6 +50,7 @@ class RingConfig:
 
 
 ACTION_KINDS = ("continuous", "discrete")
+FAILSAFES = ("time_headway", "seed", "off")
 
 
 def _positive(key: str, value: float) -> None:
@@ -78,6 +83,10 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("horizon_s", f"must be >= step_length={cfg.step_length} (got {cfg.horizon_s})")
     if cfg.action not in ACTION_KINDS:
         raise ConfigError("action", f"must be one of {', '.join(ACTION_KINDS)} (got {cfg.action!r})")
+    if cfg.failsafe not in FAILSAFES:
+        raise ConfigError("failsafe", f"must be one of {', '.join(FAILSAFES)} (got {cfg.failsafe!r})")
+    if not cfg.av_min_time_headway >= 0:
+        raise ConfigError("av_min_time_headway", f"must be >= 0 s (got {cfg.av_min_time_headway})")
     if cfg.action_repeat < 1:
         raise ConfigError("action_repeat", f"must be >= 1 SUMO step (got {cfg.action_repeat})")
     if cfg.discrete_levels < 2:

@@ -1,7 +1,11 @@
 """The AV fail-safe: SUMO's own checks are off for AVs, so this is what prevents rear-ending.
 
-The AV may not end a step faster than the speed from which it could still stop behind its
-leader should the leader brake as hard as ``decel`` from now on, braking as hard itself.
+Two rules. The seed's (``failsafe="seed"``): the AV may not end a step faster than the speed
+from which it could still stop behind its leader should the leader brake as hard as ``decel``
+from now on, braking as hard itself. The default (``failsafe="time_headway"``) adds a time
+headway: the AV may not end a step closer than ``s0 + T v`` to its leader (the humans' own IDM
+spacing), so that it cannot buy speed for the humans by tailgating; it brakes towards that
+spacing at no more than ``decel``, and only the stopping rule may brake harder.
 Positions follow SUMO's Euler update (x' = x + v' dt), under which stopping from speed v at
 ``decel`` takes about v^2 / (2 decel) + v dt / 2. The leader's speed after this step is taken
 at its worst, max(0, v_l - decel dt). Braking to the safe speed may exceed the action bound:
@@ -24,6 +28,14 @@ def safe_speed(gap: np.ndarray, leader_speed: np.ndarray, dt: float, decel: floa
     return np.maximum(decel * root, 0.0)
 
 
+def headway_speed(
+    gap: np.ndarray, leader_speed: np.ndarray, dt: float, decel: float, min_gap: float, time_headway: float
+) -> np.ndarray:
+    """The largest v' with gap + (v_l' - v') dt >= min_gap + time_headway v', the leader braking at ``decel``."""
+    lead = np.maximum(leader_speed - decel * dt, 0.0)
+    return np.maximum((gap - min_gap + lead * dt) / (time_headway + dt), 0.0)
+
+
 def apply_failsafe(
     accel: np.ndarray,
     speed: np.ndarray,
@@ -32,9 +44,15 @@ def apply_failsafe(
     dt: float,
     decel: float,
     max_speed: float,
+    headway: tuple[float, float] | None = None,
 ) -> np.ndarray:
-    """The acceleration actually applied: the command, capped for safety, speed kept >= 0."""
+    """The acceleration actually applied: the command, capped for safety, speed kept >= 0.
+
+    ``headway`` = (min_gap m, time headway s) adds the time-headway rule; None is the seed's rule."""
     target = speed + accel * dt
+    if headway is not None:
+        spaced = headway_speed(gap, leader_speed, dt, decel, *headway)
+        target = np.minimum(target, np.maximum(spaced, speed - decel * dt))
     target = np.minimum(target, safe_speed(gap, leader_speed, dt, decel))
     target = np.clip(target, 0.0, max_speed)
     return (target - speed) / dt

@@ -34,6 +34,7 @@ class RingState:
     accels: np.ndarray  # m/s^2 applied in the last step
     collisions: int  # vehicles in collision during the last step
     controlled: bool  # True once the AVs follow their commands (warm-up over)
+    fuel: np.ndarray | None = None  # mg/s per vehicle (SUMO's emission model), with cfg.measure_fuel
 
 
 StepListener = Callable[[RingState], None]
@@ -145,8 +146,9 @@ class RingSimulation:
         """What the AVs' commanded accelerations become after the fail-safe."""
         state = self.state
         avs = self._av_index
-        if not self.cfg.failsafe:
+        if self.cfg.failsafe == "off":
             return np.maximum(av_accel, -state.speeds[avs] / self.dt)
+        headway = (self.cfg.human.s0, self.cfg.av_min_time_headway) if self.cfg.failsafe == "time_headway" else None
         return apply_failsafe(
             av_accel,
             state.speeds[avs],
@@ -155,6 +157,7 @@ class RingSimulation:
             self.dt,
             self.cfg.failsafe_decel,
             self.cfg.human.v0,
+            headway,
         )
 
     def _idm_targets(self, slots) -> list[float]:
@@ -182,6 +185,7 @@ class RingSimulation:
         positions = (self._slot_start + odometer) % self.length
         gaps = (positions[self.leader] - positions) % self.length - self.cfg.human.length
         time = libsumo.simulation.getTime()
+        fuel = np.array([vehicle.getFuelConsumption(v) for v in self.ids]) if self.cfg.measure_fuel else None
         return RingState(
             time=time,
             positions=positions,
@@ -190,6 +194,7 @@ class RingSimulation:
             accels=(speeds - previous_speeds) / self.dt,
             collisions=collisions,
             controlled=controlled,
+            fuel=fuel,
         )
 
     def lane_shapes(self) -> list[tuple[float, np.ndarray]]:

@@ -1,4 +1,4 @@
-# PI with saturation (Stern et al. 2018). Flow's defaults, but safe_gap_min (see controllers/pi_saturation.py).
+# PI with saturation (Stern et al. 2018), Flow's and the literature's parameters (see controllers/pi_saturation.py).
 defaults:
   - pi_saturation_schema
   - _self_
@@ -8,4 +8,4 @@ gamma: 2.0
 s_lower: 7.0
 s_upper: 30.0
 v_catch: 1.0
-safe_gap_min: 1.0
+safe_gap_min: 4.0

@@ -7,6 +7,7 @@ train_seeds: [0, 1, 2]
 eval_seeds: [0, 1, 2]
 checkpoint: best     # best: best evaluation return during training (seeds 1000+); or last
 train_overrides: []  # applied to every training run
+env_overrides: ["env.failsafe=seed"]  # every row's env: the seed's fail-safe, for a table beside the seed's
 parallel: 1          # training runs at once (Hydra's joblib launcher); each uses 2 collector workers
 protocol:
   override_s: 300.0
@@ -27,9 +28,10 @@ rows:
     name: follower_stopper
     seed_value: 4.15
   pi_saturation:
-    label: PI with saturation
+    label: PI with saturation, safe_gap_min 1 m (literature 4 m)
     kind: controller
     name: pi_saturation
+    overrides: [controller.safe_gap_min=1.0]
     seed_value: 4.85
   ppo:
     label: PPO, single agent

@@ -1,0 +1,20 @@
+"""The trivial baseline every traffic table carries: the same acceleration at every step."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+class ConstantAccel:
+    """Commands ``accel`` m/s^2 whatever it sees (the env's fail-safe still applies)."""
+
+    def __init__(self, accel: float) -> None:
+        self.action = np.array([accel], dtype=np.float32)
+
+    def act(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
+        return self.action.copy()
+
+    def reset(self) -> None:
+        pass

@@ -1,0 +1,104 @@
+# The tmarl ring benchmark (experiments.benchmark env=ring; experiments/studies/ring_benchmark.py).
+# Every row at every length, on the evaluation seeds, under the safe fail-safe by default
+# (study.failsafe=seed: the seed's, which lets an AV tailgate). Seeds are disjoint: training
+# (train_seeds), selection (best.pt, the constant's accel, the oracle's U) and reporting (eval_seeds).
+module: experiments.studies.ring_benchmark
+lengths: [220, 230, 240, 250, 260, 270]
+eval_seeds: [100, 101, 102, 103, 104]
+selection_seeds: [1000, 1001]
+train_seeds: [0, 1, 2]
+failsafe: time_headway
+constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
+oracle_fractions: [0.85, 0.9, 0.95, 1.0]
+headway_length: 260
+protocol:
+  override_s: 300.0
+  control_s: 300.0
+  window_s: 100.0
+rows:
+  # one AV (env=ring)
+  idm:
+    label: IDM only
+    name: idm
+  follower_stopper:
+    label: FollowerStopper (U 4.15 m/s)
+    name: follower_stopper
+  follower_stopper_oracle:
+    label: FollowerStopper, U tuned per length (oracle)
+    kind: follower_stopper_oracle
+  pi_saturation:
+    label: PI with saturation
+    name: pi_saturation
+  constant:
+    label: best constant acceleration
+    kind: constant
+  untrained_ppo:
+    label: PPO, untrained
+    kind: untrained
+    name: ppo
+  ppo:
+    label: PPO
+    kind: learner
+    name: ppo
+    frames: 1200000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    note: "1.2M frames (seed: 1M), MLP (64, 64), lr 1e-4, continuous accel in [-1, 1]"
+  # three AVs (env=ring_multi): the same controllers drive every AV
+  idm_3:
+    label: 3 AVs, IDM only
+    name: idm
+    env: ring_multi
+  follower_stopper_3:
+    label: 3 AVs, FollowerStopper (U 4.15 m/s)
+    name: follower_stopper
+    env: ring_multi
+  pi_saturation_3:
+    label: 3 AVs, PI with saturation
+    name: pi_saturation
+    env: ring_multi
+  constant_3:
+    label: 3 AVs, best constant acceleration
+    kind: constant
+    env: ring_multi
+  untrained_shared_ppo_3:
+    label: 3 AVs, shared PPO, untrained
+    kind: untrained
+    name: shared_ppo
+    env: ring_multi
+  untrained_vdn_3:
+    label: 3 AVs, VDN, untrained
+    kind: untrained
+    name: vdn
+    env: ring_multi
+  shared_ppo_3:
+    label: 3 AVs, shared PPO
+    kind: learner
+    name: shared_ppo
+    env: ring_multi
+    frames: 480000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    note: "480k frames (seed: 1M), MLP (64, 64)"
+  independent_ppo_3:
+    label: 3 AVs, independent PPO
+    kind: learner
+    name: independent_ppo
+    env: ring_multi
+    frames: 480000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    note: "480k frames (seed: 1M), MLP (64, 64)"
+  vdn_3:
+    label: 3 AVs, VDN
+    kind: learner
+    name: vdn
+    env: ring_multi
+    frames: 200000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"
+  qmix_3:
+    label: 3 AVs, QMIX
+    kind: learner
+    name: qmix
+    env: ring_multi
+    frames: 200000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"

@@ -1,0 +1,447 @@
+"""The tmarl ring benchmark: every controller and learned policy at every ring length, with the trivial rows.
+
+    python -m experiments.benchmark env=ring                       # conf/benchmark/ring.yaml
+    python -m experiments.benchmark env=ring hydra.run.dir=DIR     # rerun into DIR: finished runs are reused
+
+Every row is scored on the evaluation protocol (IDM for ``protocol.override_s``, then the row's
+policy for ``protocol.control_s``) at each length in ``study.lengths``, on ``study.eval_seeds``,
+under ``study.failsafe``. Seeds are disjoint: learners train on ``study.train_seeds`` (their
+environments' own streams), ``best.pt`` is chosen on ``study.selection_seeds`` (at 260 m, as
+``experiments.train`` evaluates), the constant's acceleration and the oracle FollowerStopper's
+desired speed are chosen on the selection seeds too, and only ``study.eval_seeds`` are reported.
+
+Rows (``study.rows``), each a ``kind``:
+
+- ``controller``: a hand-written controller (``name``, its config's ``overrides``);
+- ``constant``: ``controller=constant_accel`` with the best ``accel`` of ``study.constant_accels``
+  (by mean return over the lengths, on the selection seeds);
+- ``follower_stopper_oracle``: FollowerStopper with U tuned per length on the selection seeds
+  from ``study.oracle_fractions`` of the analytic equilibrium speed: it knows the length, an oracle;
+- ``untrained``: ``controller=untrained``: the learner ``name``'s initial network, one row entry
+  per ``init_seeds``;
+- ``learner``: ``experiments.train algo=<name>`` per training seed, ``last.pt`` (the primary
+  number) and ``best.pt`` beside it.
+
+A learned row's interval is over its training seeds (each the mean over the evaluation seeds);
+a controller's over the evaluation seeds. Writes DIR/results.md, DIR/results.json,
+DIR/lengths.png (saturated velocity, speed std and fuel against length, the equilibrium drawn in)
+and DIR/headway.png (the AVs' time headway against time at ``study.headway_length``).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from hydra import compose
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from controllers import IDMParams, equilibrium_speed
+from controllers.errors import ConfigError
+from experiments import configs, learned, subprocess_train
+from experiments.plots import plt
+from experiments.schema import ProtocolSchema, typed
+from experiments.stats import fmt_mean, mean_ci
+from experiments.tasks.ring import RingTask, env_idm_params
+from experiments.tasks.ring_protocol import av_time_headways
+from marl import LEARNERS
+
+
+@dataclass
+class BenchmarkRowSchema:
+    label: str = MISSING
+    kind: str = "controller"  # controller, constant, follower_stopper_oracle, untrained or learner
+    name: str = ""  # the controller (controller rows) or the algo (untrained and learner rows)
+    env: str = "ring"  # ring (one AV) or ring_multi (env.num_avs AVs, 3 by default)
+    overrides: list[str] = field(default_factory=list)  # controller rows: controller.*; learners: train
+    init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
+    frames: int = 0  # learner rows: training frames per seed
+    note: str = ""  # what differs from the literature or the seed, printed in the row
+
+
+@dataclass
+class RingBenchmarkSchema:
+    module: str = "experiments.studies.ring_benchmark"
+    lengths: list[float] = field(default_factory=lambda: [220.0, 230.0, 240.0, 250.0, 260.0, 270.0])
+    eval_seeds: list[int] = field(default_factory=lambda: [100, 101, 102, 103, 104])
+    selection_seeds: list[int] = field(default_factory=lambda: [1000, 1001])
+    train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    failsafe: str = "time_headway"
+    constant_accels: list[float] = field(default_factory=lambda: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0])
+    oracle_fractions: list[float] = field(default_factory=lambda: [0.85, 0.9, 0.95, 1.0])
+    headway_length: float = 260.0
+    parallel: int = 1  # training runs at once (Hydra's joblib launcher)
+    protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
+    rows: dict[str, BenchmarkRowSchema] = field(default_factory=dict)
+
+
+KINDS = ("controller", "constant", "follower_stopper_oracle", "untrained", "learner")
+METRICS = (  # (key, what the table calls it, format)
+    ("return", "control-phase return (the training objective)", ".0f"),
+    ("saturated_velocity", "saturated velocity, m/s (last window)", ".3f"),
+    ("speed_std", "speed std, m/s (last window)", ".3f"),
+    ("fuel_l_per_100km", "fuel, L/100 km, all vehicles (last window)", ".2f"),
+    ("av_fuel_l_per_100km", "fuel, L/100 km, the AVs (last window)", ".2f"),
+    ("av_min_time_headway_control", "the AVs' minimum time headway, s (controlled phase)", ".2f"),
+    ("av_min_gap_control", "the AVs' minimum gap, m (controlled phase)", ".2f"),
+    ("min_time_to_collision", "minimum time-to-collision, s (last window)", ".2f"),
+    ("throughput", "throughput, vehicles/h past a point (last window)", ".0f"),
+    ("stopped_fraction_control", "vehicle-time stopped (< 0.5 m/s), controlled phase", ".3f"),
+    ("collisions", "collisions (controlled phase)", ".0f"),
+)
+
+
+def env_overrides(row: Any, cfg: Any) -> list[str]:
+    return [f"env={row.env}", f"env.failsafe={cfg.failsafe}"]
+
+
+def train_overrides(row: Any, cfg: Any) -> list[str]:
+    return [f"algo={row.name}", *env_overrides(row, cfg), f"frames={row.frames}", *row.overrides]
+
+
+def controller_node(name: str, overrides: list[str]) -> Any:
+    return compose("evaluate", overrides=[f"controller={name}", *overrides]).controller
+
+
+def check(table: DictConfig) -> None:
+    cfg = typed(table.study, RingBenchmarkSchema, "study")
+    for key in ("eval_seeds", "selection_seeds", "train_seeds"):
+        configs.seeds(getattr(cfg, key), f"study.{key}")
+    if set(cfg.eval_seeds) & set(cfg.selection_seeds):
+        raise ConfigError("study.selection_seeds", "must be disjoint from study.eval_seeds (they are reported)")
+    if not cfg.lengths:
+        raise ConfigError("study.lengths", "needs at least one ring length")
+    if not cfg.rows:
+        raise ConfigError("study.rows", "needs at least one row")
+    if cfg.parallel < 1:
+        raise ConfigError("study.parallel", f"must be >= 1 (got {cfg.parallel})")
+    configs.protocol_config(OmegaConf.structured(cfg.protocol), key="study.protocol")
+    for name, row in cfg.rows.items():
+        key = f"study.rows.{name}"
+        if row.kind not in KINDS:
+            raise ConfigError(f"{key}.kind", f"must be one of {', '.join(KINDS)} (got {row.kind!r})")
+        with_algo = [f"algo={row.name}"] if row.kind == "untrained" and row.name in LEARNERS else []
+        task, env = configs.env_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).env)
+        if not isinstance(task, RingTask):
+            raise ConfigError(f"{key}.env", f"the benchmark is on the ring (got {row.env})")
+        for length in cfg.lengths:
+            try:
+                task.check(replace(env, length=float(length)))
+            except ConfigError as error:
+                raise ConfigError("study.lengths", str(error)) from None
+        if row.kind == "controller":
+            configs.controller_config(controller_node(row.name, list(row.overrides)), task, env, key=f"{key}.name")
+        if row.kind == "constant":
+            for accel in cfg.constant_accels:
+                node = controller_node("constant_accel", [f"controller.accel={accel}"])
+                configs.controller_config(node, task, env, key="study.constant_accels")
+        if row.kind in ("untrained", "learner") and row.name not in LEARNERS:
+            raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
+        if row.kind == "untrained":
+            node = controller_node("untrained", [f"controller.algo={row.name}"])
+            configs.controller_config(node, task, env, key=f"{key}.name")
+            configs.algo_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).algo, task, env)
+        if row.kind == "learner":
+            if row.frames < 1:
+                raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
+            train_cfg = compose("train", overrides=train_overrides(row, cfg))
+            task, env = configs.env_config(train_cfg.env)
+            configs.algo_config(train_cfg.algo, task, env)
+
+
+class Benchmark:
+    def __init__(self, cfg: RingBenchmarkSchema, folder: Path) -> None:
+        self.cfg, self.folder = cfg, folder
+        self.started = time.perf_counter()
+        self.headways: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def log(self, text: str) -> None:
+        print(f"[{time.perf_counter() - self.started:7.0f} s] {text}", flush=True)
+
+    def env_at(self, row: Any, length: float) -> tuple[Any, Any]:
+        """The row's env at ``length``: a learner's (and an untrained network's) as its training composes it."""
+        overrides = env_overrides(row, self.cfg)
+        if row.kind == "learner":
+            overrides = train_overrides(row, self.cfg)
+        elif row.kind == "untrained":
+            overrides = [f"algo={row.name}", *overrides]
+        task, env = configs.env_config(compose("train", overrides=overrides).env)
+        return task, replace(env, length=float(length))
+
+    def episodes(self, task: Any, env: Any, policy: Any, seeds: list[int], headway_label: str = "") -> list[dict]:
+        runs = []
+        for seed in seeds:
+            metrics, trajectory, _ = task.episode(env, policy, seed, self.cfg.protocol)
+            runs.append(metrics)
+            if headway_label and env.length == self.cfg.headway_length and headway_label not in self.headways:
+                self.headways[headway_label] = av_time_headways(trajectory, env.human.length)
+        return runs
+
+    def controller(self, task: Any, env: Any, name: str, overrides: list[str]) -> Any:
+        cfg = configs.controller_config(controller_node(name, overrides), task, env)
+        return configs.make_controller(task, cfg, env)
+
+    # -- the kinds of row ------------------------------------------------------------------------
+
+    def controller_row(self, key: str, row: Any) -> dict[str, Any]:
+        per_length = {}
+        for length in self.cfg.lengths:
+            task, env = self.env_at(row, length)
+            policy = self.controller(task, env, row.name, list(row.overrides))
+            per_length[length] = self.episodes(task, env, policy, self.cfg.eval_seeds, row.label)
+            self.log(f"{key} at {length:g} m: {summary(per_length[length])}")
+        return {"over": "evaluation seeds", "per_length": per_length}
+
+    def choose(self, row: Any, candidates: list[tuple[str, list[str]]], lengths: list[float]) -> dict[Any, int]:
+        """The best candidate (controller, overrides) by mean return on the selection seeds: per length, and
+        over all ``lengths`` (key ``"all"``)."""
+        scores: dict[float, list[float]] = {}
+        for length in lengths:
+            task, env = self.env_at(row, length)
+            scores[length] = [
+                float(
+                    np.mean(
+                        [
+                            r["return"]
+                            for r in self.episodes(task, env, self.controller(task, env, *c), self.cfg.selection_seeds)
+                        ]
+                    )
+                )
+                for c in candidates
+            ]
+        best: dict[Any, int] = {length: int(np.argmax(values)) for length, values in scores.items()}
+        best["all"] = int(np.argmax(np.mean([scores[length] for length in lengths], axis=0)))
+        return best
+
+    def constant_row(self, key: str, row: Any) -> dict[str, Any]:
+        candidates = [("constant_accel", [f"controller.accel={a}"]) for a in self.cfg.constant_accels]
+        best = self.choose(row, candidates, list(self.cfg.lengths))["all"]
+        accel = self.cfg.constant_accels[best]
+        self.log(f"{key}: the best constant on the selection seeds is {accel:+g} m/s^2")
+        chosen = BenchmarkRowSchema(label=row.label, name="constant_accel", env=row.env, overrides=candidates[best][1])
+        return self.controller_row(key, chosen) | {"chosen": f"accel {accel:+g} m/s^2"}
+
+    def oracle_row(self, key: str, row: Any) -> dict[str, Any]:
+        per_length, chosen = {}, {}
+        for length in self.cfg.lengths:
+            task, env = self.env_at(row, length)
+            v_eq = equilibrium_speed(length / env.num_vehicles - env.human.length, env_idm_params(env))
+            speeds = [round(f * v_eq, 3) for f in self.cfg.oracle_fractions]
+            candidates = [("follower_stopper", [f"controller.desired_speed={u}"]) for u in speeds]
+            best = self.choose(row, candidates, [length])[length]
+            policy = self.controller(task, env, *candidates[best])
+            per_length[length] = self.episodes(task, env, policy, self.cfg.eval_seeds, row.label)
+            chosen[length] = speeds[best]
+            self.log(f"{key} at {length:g} m: U = {speeds[best]} m/s; {summary(per_length[length])}")
+        return {"over": "evaluation seeds", "per_length": per_length, "chosen": f"U per length {chosen}"}
+
+    def untrained_row(self, key: str, row: Any) -> dict[str, Any]:
+        """Every initialisation is its own entry: ``per_init[seed][length]``."""
+        per_init: dict[int, dict[float, list[dict]]] = {}
+        for init in row.init_seeds:
+            per_init[init] = {}
+            for length in self.cfg.lengths:
+                task, env = self.env_at(row, length)
+                overrides = [f"controller.algo={row.name}", f"controller.init_seed={init}"]
+                policy = self.controller(task, env, "untrained", overrides)
+                label = f"{row.label}, init {init}" if init == row.init_seeds[0] else ""
+                per_init[init][length] = self.episodes(task, env, policy, self.cfg.eval_seeds, label)
+                self.log(f"{key} init {init} at {length:g} m: {summary(per_init[init][length])}")
+        return {"over": "evaluation seeds", "per_init": per_init}
+
+    def learner_row(self, key: str, row: Any) -> dict[str, Any]:
+        folder = self.folder / "runs" / key
+        seeds = list(self.cfg.train_seeds)
+        for seed in seeds:
+            if subprocess_train.is_finished(folder / f"seed{seed}"):
+                self.log(f"{key} seed {seed}: reusing {folder / f'seed{seed}'}")
+        selection = f"eval_seeds=[{','.join(map(str, self.cfg.selection_seeds))}]"
+        started = time.perf_counter()
+        trained = subprocess_train.sweep(folder, [*train_overrides(row, self.cfg), selection], seeds, 1, key)
+        if trained:
+            self.log(
+                f"{key} seeds {trained}: trained {row.frames:,} frames each in {time.perf_counter() - started:.0f} s"
+            )
+        out: dict[str, Any] = {"over": "training seeds", "checkpoints": {}}
+        for which in ("last", "best"):
+            per_seed: dict[int, dict[float, list[dict]]] = {}
+            for seed in seeds:
+                checkpoint = folder / f"seed{seed}" / "checkpoints" / f"{which}.pt"
+                per_seed[seed] = {}
+                for length in self.cfg.lengths:
+                    task, env = self.env_at(row, length)
+                    payload = learned.load_checkpoint(str(checkpoint), task.identity(env))
+                    policy, _ = learned.policy_from_checkpoint(payload, task.env_source(env))
+                    label = f"{row.label} ({which}.pt, seed {seed})" if seed == seeds[0] and which == "last" else ""
+                    per_seed[seed][length] = self.episodes(task, env, policy, self.cfg.eval_seeds, label)
+                    self.log(f"{key} {which}.pt seed {seed} at {length:g} m: {summary(per_seed[seed][length])}")
+            out["checkpoints"][which] = per_seed
+        return out
+
+    def row(self, key: str, row: Any) -> dict[str, Any]:
+        make = {
+            "controller": self.controller_row,
+            "constant": self.constant_row,
+            "follower_stopper_oracle": self.oracle_row,
+            "untrained": self.untrained_row,
+            "learner": self.learner_row,
+        }[row.kind]
+        return {"label": row.label, "kind": row.kind, "env": row.env, "note": row.note, **make(key, row)}
+
+
+def summary(runs: list[dict]) -> str:
+    return (
+        f"return {np.mean([r['return'] for r in runs]):.0f}, "
+        f"saturated velocity {np.mean([r['saturated_velocity'] for r in runs]):.3f}, "
+        f"speed std {np.mean([r['speed_std'] for r in runs]):.3f}, "
+        f"collisions {sum(r['collisions'] for r in runs)}"
+    )
+
+
+# -- tables and figures ------------------------------------------------------------------------
+
+
+def entries(result: dict[str, Any]) -> list[tuple[str, dict[float, list[Any]]]]:
+    """A row's table lines: (label suffix, {length: its units}), a unit being an evaluation seed's run
+    (controllers) or a training seed's runs over the evaluation seeds (learners)."""
+    if "per_length" in result:
+        return [("", result["per_length"])]
+    if "per_init" in result:
+        return [(f", init {init}", runs) for init, runs in result["per_init"].items()]
+    lines = []
+    for which, per_seed in result["checkpoints"].items():
+        seeds = list(per_seed)
+        lengths = list(per_seed[seeds[0]])
+        lines.append((f", {which}.pt", {length: [per_seed[s][length] for s in seeds] for length in lengths}))
+    return lines
+
+
+def unit_values(runs: Any, metric: str) -> list[float | None]:
+    """Per unit: a run's metric, or (learners: a list of runs per training seed) its mean over the runs."""
+    out: list[float | None] = []
+    for unit in runs:
+        if isinstance(unit, list):
+            values = [r.get(metric) for r in unit if r.get(metric) is not None]
+            out.append(float(np.mean(values)) if values else None)
+        else:
+            out.append(unit.get(metric))
+    return out
+
+
+def table_lines(results: dict[str, Any], lengths: list[float], metric: str, title: str, spec: str) -> list[str]:
+    lines = [
+        f"### {title}",
+        "",
+        "| row | seeds | " + " | ".join(f"{length:g} m" for length in lengths) + " | mean over lengths |",
+        "|---|---|" + "---|" * (len(lengths) + 1),
+    ]
+    for result in results.values():
+        for suffix, per_length in entries(result):
+            cells, means = [], []
+            for length in lengths:
+                values = unit_values(per_length[length], metric)
+                cells.append(
+                    fmt_mean([v for v in values if v is not None], spec)
+                    if metric != "collisions"
+                    else f"{sum(v or 0 for v in values):.0f}"
+                )
+                known = [v for v in values if v is not None]
+                means.append(float(np.mean(known)) if known else None)
+            n = len(per_length[lengths[0]])
+            known_means = [m for m in means if m is not None]
+            overall = f"{np.mean(known_means):{spec}}" if known_means else "—"
+            note = f" ({result['note']})" if result["note"] else ""
+            chosen = f" [{result['chosen']}]" if "chosen" in result else ""
+            lines.append(
+                f"| {result['label']}{suffix}{note}{chosen} | {n} {result['over']} | "
+                + " | ".join(cells)
+                + f" | {overall} |"
+            )
+    return [*lines, ""]
+
+
+def equilibrium_curve(lengths: list[float], num_vehicles: int, vehicle_length: float) -> tuple[np.ndarray, np.ndarray]:
+    grid = np.linspace(min(lengths) - 5, max(lengths) + 5, 60)
+    return grid, np.array([equilibrium_speed(L / num_vehicles - vehicle_length, IDMParams()) for L in grid])
+
+
+def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> None:
+    panels = (
+        ("saturated_velocity", "saturated velocity, m/s"),
+        ("speed_std", "speed std, m/s"),
+        ("fuel_l_per_100km", "fuel, L/100 km (all vehicles)"),
+    )
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=110)
+    for ax, (metric, ylabel) in zip(axes, panels):
+        for result in results.values():
+            for suffix, per_length in entries(result):
+                if suffix.endswith("best.pt"):
+                    continue
+                cis = [mean_ci([v for v in unit_values(per_length[L], metric) if v is not None]) for L in lengths]
+                means = np.array([c.value for c in cis])
+                half = np.array([c.half_width if np.isfinite(c.half_width) else 0.0 for c in cis])
+                line = ax.plot(lengths, means, marker="o", markersize=3, label=f"{result['label']}{suffix}")[0]
+                ax.fill_between(lengths, means - half, means + half, color=line.get_color(), alpha=0.15)
+        if metric == "saturated_velocity":
+            grid, v_eq = equilibrium_curve(lengths, 22, 5.0)
+            ax.plot(grid, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
+        ax.set(xlabel="ring length, m", ylabel=ylabel)
+        ax.grid(alpha=0.3)
+    axes[2].set_yscale("log")
+    axes[0].legend(fontsize=6, loc="upper left")
+    fig.suptitle("ring benchmark: mean and 95% CI over the evaluation seeds (learners: over training seeds)")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_headway(headways: dict[str, tuple[np.ndarray, np.ndarray]], length: float, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(10, 4.5), dpi=110)
+    for label, (times, values) in headways.items():
+        ax.plot(times, values, linewidth=0.8, label=label)
+    ax.set(
+        xlabel="time, s",
+        ylabel="AV time headway (gap / speed), s",
+        ylim=(0, 6),
+        title=f"the AVs' time headway at {length:g} m, first evaluation seed (controlled phase)",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def run(table: DictConfig, folder: Path) -> None:
+    cfg = typed(table.study, RingBenchmarkSchema, "study")
+    bench = Benchmark(cfg, folder)
+    results = {}
+    for key, row in cfg.rows.items():
+        bench.log(f"row {key}: {row.label}")
+        results[key] = bench.row(key, row)
+    lengths = list(cfg.lengths)
+    lines = [
+        f"The tmarl ring benchmark: 22 vehicles, IDM humans with noise; env.failsafe={cfg.failsafe}; protocol: IDM "
+        f"for {cfg.protocol.override_s:g} s, then the row's policy for {cfg.protocol.control_s:g} s (window: the "
+        f"last {cfg.protocol.window_s:g} s). Evaluation seeds {cfg.eval_seeds}; the constant's acceleration, the "
+        f"oracle's U and best.pt are chosen on the selection seeds {cfg.selection_seeds}, never reported. Each "
+        "cell: mean ± the half-width of its 95% Student-t interval.",
+        "",
+    ]
+    for metric, title, spec in METRICS:
+        lines += table_lines(results, lengths, metric, title, spec)
+    total = time.perf_counter() - bench.started
+    lines.append(f"Total wall time: {total:.0f} s.")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    (folder / "results.md").write_text(text)
+    (folder / "results.json").write_text(
+        json.dumps({"config": OmegaConf.to_container(table.study), "rows": results}, indent=1, default=str) + "\n"
+    )
+    plot_lengths(results, lengths, folder / "lengths.png")
+    plot_headway(bench.headways, cfg.headway_length, folder / "headway.png")
+    bench.log(f"wrote {folder}/results.md, results.json, lengths.png, headway.png; total {total:.0f} s")

@@ -1,0 +1,124 @@
+"""The honest ring benchmark's parts: the safe fail-safe, the traffic metrics, the trivial baselines."""
+
+import json
+
+import numpy as np
+import pytest
+
+from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
+from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
+from sumo_nets.ring import RingEnv
+
+PROTOCOL = protocol_overrides(override_s=300.0, control_s=200.0)
+
+
+def evaluate(policy, **env_kwargs):
+    env = RingEnv(**(PROTOCOL | env_kwargs))
+    try:
+        trajectory = run_episode(env, policy, seed=0)
+    finally:
+        env.close()
+    return ring_metrics(trajectory, window_s=100.0, idm=IDMParams(), vehicle_length=5.0), trajectory
+
+
+@pytest.fixture(scope="module")
+def waves():
+    return evaluate(IDMController(max_accel=1.0), length=260.0)[0]
+
+
+@pytest.fixture(scope="module")
+def damped():
+    return evaluate(FollowerStopper(), length=260.0)
+
+
+def test_damping_the_wave_saves_fuel_and_raises_throughput(waves, damped):
+    metrics, _ = damped
+    assert metrics["fuel_l_per_100km"] < 0.85 * waves["fuel_l_per_100km"]
+    assert metrics["throughput"] > waves["throughput"]
+    assert metrics["stopped_fraction"] < waves["stopped_fraction"]
+    assert 0 < metrics["fuel_l_per_h"] and 0 < metrics["av_fuel_l_per_100km"]
+
+
+def test_time_headway_metric_matches_the_trajectory(damped):
+    metrics, trajectory = damped
+    times, headway = av_time_headways(trajectory, 5.0)
+    assert len(times) == 2000 and np.nanmin(headway) == pytest.approx(metrics["av_min_time_headway_control"])
+    assert metrics["av_min_time_headway_control"] >= 1.0  # the default fail-safe's floor
+
+
+def test_the_seeds_failsafe_lets_a_creeping_constant_tailgate_and_the_default_does_not():
+    seed_rule, _ = evaluate(ConstantAccel(0.05), length=260.0, failsafe="seed")
+    safe, _ = evaluate(ConstantAccel(0.05), length=260.0)
+    assert seed_rule["av_min_time_headway"] < 0.6  # the AV closes to about 1.5 m at 4.8 m/s
+    assert safe["av_min_time_headway"] >= 1.0
+    assert seed_rule["collisions"] == safe["collisions"] == 0
+
+
+def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
+    result = run_cli(
+        "experiments.evaluate",
+        "env=ring",
+        "controller=untrained",
+        "controller.init_seed=1",
+        "protocol.override_s=30",
+        "protocol.control_s=20",
+        "protocol.window_s=10",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert {"fuel_l_per_100km", "av_min_time_headway", "min_time_to_collision", "throughput"} <= set(metrics)
+
+
+@pytest.mark.parametrize(
+    ("module", "overrides", "start"),
+    [
+        (
+            "experiments.evaluate",
+            ["env=ring", "controller=constant_accel", "controller.accel=2"],
+            "error: controller.accel",
+        ),
+        (
+            "experiments.evaluate",
+            ["env=ring", "controller=untrained", "controller.algo=nope"],
+            "error: controller.algo",
+        ),
+        ("experiments.evaluate", ["env=ring", "controller=idm", "env.failsafe=maybe"], "error: env.failsafe"),
+        ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
+        ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
+        ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),
+    ],
+)
+def test_bad_benchmark_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
+    assert_refused_in_one_line(module, overrides, start, tmp_path / "run")
+
+
+def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
+    rows = (
+        "{fs:{label:FS,name:follower_stopper},oracle:{label:FS oracle,kind:follower_stopper_oracle},"
+        "c:{label:best constant,kind:constant},u:{label:PPO untrained,kind:untrained,name:ppo,init_seeds:[0,1]},"
+        "c3:{label:3 AVs constant,kind:constant,env:ring_multi}}"
+    )
+    result = run_cli(
+        "experiments.benchmark",
+        "env=ring",
+        "study.lengths=[230,260]",
+        "study.eval_seeds=[100,101]",
+        "study.selection_seeds=[1000]",
+        "study.constant_accels=[0.05,1.0]",
+        "study.oracle_fractions=[0.9,1.0]",
+        "study.protocol.override_s=60",
+        "study.protocol.control_s=40",
+        "study.protocol.window_s=20",
+        "~study.rows",
+        f"+study.rows={rows}",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    text = (tmp_path / "results.md").read_text()
+    for line in ("| FS | 2 evaluation seeds |", "| PPO untrained, init 1 |", "| 3 AVs constant [accel +"):
+        assert line in text, line
+    assert "| FS oracle [U per length {230.0: " in text and "Total wall time" in text
+    assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()
+    rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
+    assert set(rows_json["u"]["per_init"]) == {"0", "1"}
