@@ -85,3 +85,19 @@ def test_failsafe_never_lets_av_hit_a_leader_braking_at_full_decel():
             gap += (v_l - v) * dt
             assert gap > 0.0
         assert v == pytest.approx(0.0, abs=1e-6) and gap >= STANDSTILL_MARGIN - 0.5
+
+
+def test_time_headway_failsafe_keeps_s0_plus_t_v_behind_a_leader_braking_up_to_decel():
+    dt, decel, s0, headway = 0.1, 4.5, 2.0, 1.0
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        v_l, v = rng.uniform(0, 12), rng.uniform(0, 12)
+        gap = s0 + headway * v + v**2 / (2 * decel) + rng.uniform(0, 20)  # starts where it can keep the rule
+        for _ in range(300):  # the leader brakes, holds or speeds up at random; the AV asks for full throttle
+            a = apply_failsafe(
+                np.array([1.0]), np.array([v]), np.array([gap]), np.array([v_l]), dt, decel, 30.0, (s0, headway)
+            )[0]
+            v_l = max(0.0, v_l + rng.uniform(-decel, 1.0) * dt)
+            v = v + a * dt
+            gap += (v_l - v) * dt
+            assert gap >= s0 + headway * v - 1e-6

@@ -200,3 +200,17 @@ def test_action_repeat_holds_each_decision_for_several_sumo_steps():
         assert steps == 40  # 20 s of control at one decision per 0.5 s
     finally:
         env.close()
+
+
+def test_observe_density_tells_the_policy_the_rings_mean_gap():
+    env = RingEnv(observe_density=True, length_range=[220.0, 270.0], warmup_s=5.0)
+    try:
+        seen = set()
+        for seed in range(4):
+            obs, info = env.reset(seed=seed)
+            assert obs.shape == (4,) and env.observation_space.contains(obs)
+            assert obs[3] == pytest.approx((info["length"] / 22 - 5.0) / 30.0, rel=1e-6)
+            seen.add(float(obs[3]))
+        assert len(seen) > 1
+    finally:
+        env.close()

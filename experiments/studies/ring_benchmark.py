@@ -57,7 +57,7 @@ class BenchmarkRowSchema:
     kind: str = "controller"  # controller, constant, follower_stopper_oracle, untrained or learner
     name: str = ""  # the controller (controller rows) or the algo (untrained and learner rows)
     env: str = "ring"  # ring (one AV) or ring_multi (env.num_avs AVs, 3 by default)
-    overrides: list[str] = field(default_factory=list)  # controller rows: controller.*; learners: train
+    overrides: list[str] = field(default_factory=list)  # controller rows: controller.*; the others: train
     init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
     frames: int = 0  # learner rows: training frames per seed
     note: str = ""  # what differs from the literature or the seed, printed in the row
@@ -124,7 +124,7 @@ def check(table: DictConfig) -> None:
         key = f"study.rows.{name}"
         if row.kind not in KINDS:
             raise ConfigError(f"{key}.kind", f"must be one of {', '.join(KINDS)} (got {row.kind!r})")
-        with_algo = [f"algo={row.name}"] if row.kind == "untrained" and row.name in LEARNERS else []
+        with_algo = [f"algo={row.name}", *row.overrides] if row.kind == "untrained" and row.name in LEARNERS else []
         task, env = configs.env_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).env)
         if not isinstance(task, RingTask):
             raise ConfigError(f"{key}.env", f"the benchmark is on the ring (got {row.env})")
@@ -143,6 +143,7 @@ def check(table: DictConfig) -> None:
             raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
         if row.kind == "untrained":
             node = controller_node("untrained", [f"controller.algo={row.name}"])
+            node.overrides = list(row.overrides)
             configs.controller_config(node, task, env, key=f"{key}.name")
             configs.algo_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).algo, task, env)
         if row.kind == "learner":
@@ -168,7 +169,7 @@ class Benchmark:
         if row.kind == "learner":
             overrides = train_overrides(row, self.cfg)
         elif row.kind == "untrained":
-            overrides = [f"algo={row.name}", *overrides]
+            overrides = [f"algo={row.name}", *overrides, *row.overrides]
         task, env = configs.env_config(compose("train", overrides=overrides).env)
         return task, replace(env, length=float(length))
 
@@ -181,8 +182,11 @@ class Benchmark:
                 self.headways[headway_label] = av_time_headways(trajectory, env.human.length)
         return runs
 
-    def controller(self, task: Any, env: Any, name: str, overrides: list[str]) -> Any:
-        cfg = configs.controller_config(controller_node(name, overrides), task, env)
+    def controller(self, task: Any, env: Any, name: str, overrides: list[str], train: list[str] | None = None) -> Any:
+        node = controller_node(name, overrides)
+        if train:
+            node.overrides = list(train)  # the untrained network of a run with these train overrides
+        cfg = configs.controller_config(node, task, env)
         return configs.make_controller(task, cfg, env)
 
     # -- the kinds of row ------------------------------------------------------------------------
@@ -247,7 +251,7 @@ class Benchmark:
             for length in self.cfg.lengths:
                 task, env = self.env_at(row, length)
                 overrides = [f"controller.algo={row.name}", f"controller.init_seed={init}"]
-                policy = self.controller(task, env, "untrained", overrides)
+                policy = self.controller(task, env, "untrained", overrides, list(row.overrides))
                 label = f"{row.label}, init {init}" if init == row.init_seeds[0] else ""
                 per_init[init][length] = self.episodes(task, env, policy, self.cfg.eval_seeds, label)
                 self.log(f"{key} init {init} at {length:g} m: {summary(per_init[init][length])}")
@@ -261,7 +265,9 @@ class Benchmark:
                 self.log(f"{key} seed {seed}: reusing {folder / f'seed{seed}'}")
         selection = f"eval_seeds=[{','.join(map(str, self.cfg.selection_seeds))}]"
         started = time.perf_counter()
-        trained = subprocess_train.sweep(folder, [*train_overrides(row, self.cfg), selection], seeds, 1, key)
+        trained = subprocess_train.sweep(
+            folder, [*train_overrides(row, self.cfg), selection], seeds, self.cfg.parallel, key
+        )
         if trained:
             self.log(
                 f"{key} seeds {trained}: trained {row.frames:,} frames each in {time.perf_counter() - started:.0f} s"
@@ -369,14 +375,23 @@ def equilibrium_curve(lengths: list[float], num_vehicles: int, vehicle_length: f
     return grid, np.array([equilibrium_speed(L / num_vehicles - vehicle_length, IDMParams()) for L in grid])
 
 
+def several_avs(per_length: dict[float, list[Any]]) -> bool:
+    """Whether a row's runs had more than one AV (drawn dashed)."""
+    unit = next(iter(per_length.values()))[0]
+    run = unit[0] if isinstance(unit, list) else unit
+    return run.get("num_avs", 1) > 1
+
+
 def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> None:
     panels = (
         ("saturated_velocity", "saturated velocity, m/s"),
         ("speed_std", "speed std, m/s"),
         ("fuel_l_per_100km", "fuel, L/100 km (all vehicles)"),
     )
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=110)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5), dpi=110)
+    colors = plt.get_cmap("tab20").colors
     for ax, (metric, ylabel) in zip(axes, panels):
+        k = 0
         for result in results.values():
             for suffix, per_length in entries(result):
                 if suffix.endswith("best.pt"):
@@ -384,14 +399,20 @@ def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> N
                 cis = [mean_ci([v for v in unit_values(per_length[L], metric) if v is not None]) for L in lengths]
                 means = np.array([c.value for c in cis])
                 half = np.array([c.half_width if np.isfinite(c.half_width) else 0.0 for c in cis])
-                line = ax.plot(lengths, means, marker="o", markersize=3, label=f"{result['label']}{suffix}")[0]
-                ax.fill_between(lengths, means - half, means + half, color=line.get_color(), alpha=0.15)
+                style = "--" if several_avs(per_length) else "-"
+                color = colors[k % len(colors)]
+                k += 1
+                ax.plot(
+                    lengths, means, style, color=color, marker="o", markersize=3, label=f"{result['label']}{suffix}"
+                )
+                ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
         if metric == "saturated_velocity":
             grid, v_eq = equilibrium_curve(lengths, 22, 5.0)
             ax.plot(grid, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
         ax.set(xlabel="ring length, m", ylabel=ylabel)
         ax.grid(alpha=0.3)
     axes[2].set_yscale("log")
+    axes[2].set_ylim(8, 60)  # a standing ring burns fuel and covers no distance: far above, off the chart
     axes[0].legend(fontsize=6, loc="upper left")
     fig.suptitle("ring benchmark: mean and 95% CI over the evaluation seeds (learners: over training seeds)")
     fig.tight_layout()

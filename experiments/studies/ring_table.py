@@ -47,6 +47,7 @@ class TableRowSchema:
     frames: int = 0  # learner rows: training frames per seed
     overrides: list[str] = field(default_factory=list)  # learners: extra train overrides; controllers: controller.*
     seed_value: float | None = None  # the thesis' own Table 4.10 number; None where it has none
+    note: str = ""  # what differs from the seed (budget, network, lr, actions), printed in the row
 
 
 @dataclass
@@ -195,7 +196,7 @@ class Table:
         std = summarise([r["speed_std"] for r in runs])
         return {
             "row": name,
-            "label": row.label,
+            "label": f"{row.label} ({row.note})" if row.note else row.label,
             "env": row.env,
             "velocity_mean": velocity[0],
             "velocity_std": velocity[1],

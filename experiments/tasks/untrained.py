@@ -6,7 +6,7 @@ tuned config), initialised with ``init_seed``; report several initialisations, n
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from controllers import Policy
@@ -20,6 +20,7 @@ class UntrainedSchema:
     name: str = "untrained"
     algo: str = "ppo"  # the learner whose initial network drives, with its tuned config for this env
     init_seed: int = 0  # the initialisation
+    overrides: list[str] = field(default_factory=list)  # train overrides of the run it stands for (env.*, algo.*)
 
 
 def untrained_controller() -> ControllerSpec:
@@ -37,7 +38,7 @@ def untrained_controller() -> ControllerSpec:
         from experiments import configs, tasks  # both read the registry, so not at import time
 
         task = tasks.get(env_cfg.name)
-        train_cfg = compose("train", overrides=[f"env={task.name}", f"algo={cfg.algo}"])
+        train_cfg = compose("train", overrides=[f"env={task.name}", f"algo={cfg.algo}", *cfg.overrides])
         algo = configs.algo_config(train_cfg.algo, task, env_cfg, key="controller.algo")
         learner = make_learner(task.env_source(env_cfg), algo, CollectorConfig(), cfg.init_seed)
         return learner.policy()

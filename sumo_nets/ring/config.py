@@ -41,6 +41,10 @@ class RingConfig:
     failsafe: str = "time_headway"
     av_min_time_headway: float = 1.0  # s, the humans' IDM T
     failsafe_decel: float = 4.5  # m/s^2, braking the fail-safe assumes of AV and leader
+    # add the mean bumper gap (length / num_vehicles - human.length) / obs_gap_scale to each AV's
+    # observation: with length_range the density changes per episode, and the AV's own three
+    # features cannot tell a dense ring from a sparse one
+    observe_density: bool = False
     measure_fuel: bool = False  # read SUMO's fuel rate (default emission class) per vehicle and step into the state
     obs_speed_scale: float = 15.0  # m/s; observation = speed / scale (Flow's choice)
     # m; observation = gap / scale. Flow divides by 270 m, which squeezes the gaps that matter

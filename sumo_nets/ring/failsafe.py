@@ -2,10 +2,13 @@
 
 Two rules. The seed's (``failsafe="seed"``): the AV may not end a step faster than the speed
 from which it could still stop behind its leader should the leader brake as hard as ``decel``
-from now on, braking as hard itself. The default (``failsafe="time_headway"``) adds a time
-headway: the AV may not end a step closer than ``s0 + T v`` to its leader (the humans' own IDM
-spacing), so that it cannot buy speed for the humans by tailgating; it brakes towards that
-spacing at no more than ``decel``, and only the stopping rule may brake harder.
+from now on, braking as hard itself (a 1 m margin at standstill). The default
+(``failsafe="time_headway"``) keeps the humans' own IDM spacing as well, so that an AV cannot buy
+speed for the humans by tailgating: the same stop with ``s0`` to spare and a time headway ``T``
+on top, v' dt + D(v') + T v' <= gap - s0 + (the leader's stop). Because it plans the stop, it
+brakes early for a queue ahead and the gap stays above ``s0 + T v`` whenever the leader brakes
+no harder than ``decel``. It brakes at no more than ``decel`` (an AV handed over inside a jam
+closes on that spacing gradually); only the seed's rule, which it also applies, brakes harder.
 Positions follow SUMO's Euler update (x' = x + v' dt), under which stopping from speed v at
 ``decel`` takes about v^2 / (2 decel) + v dt / 2. The leader's speed after this step is taken
 at its worst, max(0, v_l - decel dt). Braking to the safe speed may exceed the action bound:
@@ -19,21 +22,21 @@ import numpy as np
 STANDSTILL_MARGIN = 1.0  # m
 
 
-def safe_speed(gap: np.ndarray, leader_speed: np.ndarray, dt: float, decel: float) -> np.ndarray:
-    """The largest v' with v' dt + D(v') <= gap - margin + v_l' dt + D(v_l'), D(v) = v^2/2b + v dt/2."""
-    lead = np.maximum(leader_speed - decel * dt, 0.0)
-    budget = gap - STANDSTILL_MARGIN + lead * dt + lead**2 / (2 * decel) + lead * dt / 2
-    # v'^2 / (2 decel) + 1.5 dt v' - budget <= 0
-    root = -1.5 * dt + np.sqrt(np.maximum(2.25 * dt**2 + 2 * budget / decel, 0.0))
-    return np.maximum(decel * root, 0.0)
-
-
-def headway_speed(
-    gap: np.ndarray, leader_speed: np.ndarray, dt: float, decel: float, min_gap: float, time_headway: float
+def safe_speed(
+    gap: np.ndarray,
+    leader_speed: np.ndarray,
+    dt: float,
+    decel: float,
+    margin: float = STANDSTILL_MARGIN,
+    time_headway: float = 0.0,
 ) -> np.ndarray:
-    """The largest v' with gap + (v_l' - v') dt >= min_gap + time_headway v', the leader braking at ``decel``."""
+    """The largest v' with v' dt + D(v') + T v' <= gap - margin + v_l' dt + D(v_l'), D(v) = v^2/2b + v dt/2."""
     lead = np.maximum(leader_speed - decel * dt, 0.0)
-    return np.maximum((gap - min_gap + lead * dt) / (time_headway + dt), 0.0)
+    budget = gap - margin + lead * dt + lead**2 / (2 * decel) + lead * dt / 2
+    # v'^2 / (2 decel) + (1.5 dt + T) v' - budget <= 0
+    linear = 1.5 * dt + time_headway
+    root = -linear + np.sqrt(np.maximum(linear**2 + 2 * budget / decel, 0.0))
+    return np.maximum(decel * root, 0.0)
 
 
 def apply_failsafe(
@@ -51,7 +54,7 @@ def apply_failsafe(
     ``headway`` = (min_gap m, time headway s) adds the time-headway rule; None is the seed's rule."""
     target = speed + accel * dt
     if headway is not None:
-        spaced = headway_speed(gap, leader_speed, dt, decel, *headway)
+        spaced = safe_speed(gap, leader_speed, dt, decel, *headway)
         target = np.minimum(target, np.maximum(spaced, speed - decel * dt))
     target = np.minimum(target, safe_speed(gap, leader_speed, dt, decel))
     target = np.clip(target, 0.0, max_speed)

@@ -15,13 +15,21 @@ from sumo_nets.ring.config import RingConfig
 from sumo_nets.ring.simulation import RingSimulation, RingState
 
 
-def observe(state: RingState, av_slots: np.ndarray, leader: np.ndarray, cfg: RingConfig) -> np.ndarray:
-    """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale."""
+def mean_gap(length: float, cfg: RingConfig) -> float:
+    """The bumper gap of uniform spacing on a ring of ``length``, scaled as the gaps are."""
+    return (length / cfg.num_vehicles - cfg.human.length) / cfg.obs_gap_scale
+
+
+def observe(state: RingState, av_slots: np.ndarray, leader: np.ndarray, cfg: RingConfig, length: float) -> np.ndarray:
+    """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale (and, with
+    ``observe_density``, the ring's mean gap, scaled the same way)."""
     v = state.speeds[av_slots]
     dv = state.speeds[leader[av_slots]] - v
     gap = state.gaps[av_slots]
-    obs = np.stack([v / cfg.obs_speed_scale, dv / cfg.obs_speed_scale, gap / cfg.obs_gap_scale], axis=1)
-    return obs.astype(np.float32)
+    columns = [v / cfg.obs_speed_scale, dv / cfg.obs_speed_scale, gap / cfg.obs_gap_scale]
+    if cfg.observe_density:
+        columns.append(np.full(len(av_slots), mean_gap(length, cfg)))
+    return np.stack(columns, axis=1).astype(np.float32)
 
 
 def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig) -> float:
@@ -44,11 +52,11 @@ class RingTask:
         longest = max(cfg.length, *(cfg.length_range or [cfg.length]))
         v_hi = cfg.human.v0 / cfg.obs_speed_scale
         gap_lo, gap_hi = -cfg.human.length / cfg.obs_gap_scale, longest / cfg.obs_gap_scale
-        self.observation_space = spaces.Box(
-            low=np.array([0.0, -v_hi, gap_lo], np.float32),
-            high=np.array([v_hi, v_hi, gap_hi], np.float32),
-            dtype=np.float32,
-        )
+        low, high = [0.0, -v_hi, gap_lo], [v_hi, v_hi, gap_hi]
+        if cfg.observe_density:
+            low.append(0.0)
+            high.append(mean_gap(longest, cfg))
+        self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
         n = cfg.num_vehicles
         self.state_space = spaces.Box(
             low=np.array([0.0] * n + [gap_lo] * n, np.float32),
@@ -128,7 +136,7 @@ class RingTask:
         return rounded if lo <= rounded <= hi else drawn
 
     def _observe(self, state: RingState) -> np.ndarray:
-        obs = observe(state, self.av_slots, self.sim.leader, self.cfg)
+        obs = observe(state, self.av_slots, self.sim.leader, self.cfg, self.sim.length)
         return np.clip(obs, self.observation_space.low, self.observation_space.high)
 
     def _infos(self, state: RingState, applied: np.ndarray) -> list[dict[str, Any]]:

@@ -36,13 +36,14 @@ rows:
     label: PPO, untrained
     kind: untrained
     name: ppo
+    overrides: ["env.observe_density=true", "algo.init_policy_scale=0.01"]   # the PPO row's network
   ppo:
     label: PPO
     kind: learner
     name: ppo
-    frames: 1200000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
-    note: "1.2M frames (seed: 1M), MLP (64, 64), lr 1e-4, continuous accel in [-1, 1]"
+    frames: 160000
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "algo.anneal_lr=true", "algo.init_policy_scale=0.01"]
+    note: "160k frames (seed: 1M), MLP (64, 64), lr 1e-4 annealed to 0 (seed: (512, 512, 512), 1e-6), the mean gap observed"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
@@ -76,7 +77,7 @@ rows:
     name: shared_ppo
     env: ring_multi
     frames: 480000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
     note: "480k frames (seed: 1M), MLP (64, 64)"
   independent_ppo_3:
     label: 3 AVs, independent PPO
@@ -84,7 +85,7 @@ rows:
     name: independent_ppo
     env: ring_multi
     frames: 480000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
     note: "480k frames (seed: 1M), MLP (64, 64)"
   vdn_3:
     label: 3 AVs, VDN
@@ -92,7 +93,7 @@ rows:
     name: vdn
     env: ring_multi
     frames: 200000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
     note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"
   qmix_3:
     label: 3 AVs, QMIX
@@ -100,5 +101,5 @@ rows:
     name: qmix
     env: ring_multi
     frames: 200000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75"]
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
     note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"

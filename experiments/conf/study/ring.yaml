@@ -32,6 +32,50 @@ rows:
     kind: controller
     name: pi_saturation
     overrides: [controller.safe_gap_min=1.0]
+  # the trivial rows: a constant acceleration, an untrained network (3 initialisations)
+  constant_creep:
+    label: constant +0.05 m/s^2
+    kind: controller
+    name: constant_accel
+    overrides: [controller.accel=0.05]
+  constant_full:
+    label: constant +1 m/s^2
+    kind: controller
+    name: constant_accel
+    overrides: [controller.accel=1.0]
+  untrained_ppo_0:
+    label: PPO, untrained (init 0)
+    kind: controller
+    name: untrained
+    overrides: [controller.algo=ppo, controller.init_seed=0]
+  untrained_ppo_1:
+    label: PPO, untrained (init 1)
+    kind: controller
+    name: untrained
+    overrides: [controller.algo=ppo, controller.init_seed=1]
+  untrained_ppo_2:
+    label: PPO, untrained (init 2)
+    kind: controller
+    name: untrained
+    overrides: [controller.algo=ppo, controller.init_seed=2]
+  constant_creep_3:
+    label: 3 AVs, constant +0.05 m/s^2
+    kind: controller
+    name: constant_accel
+    env: ring_multi
+    overrides: [controller.accel=0.05]
+  constant_full_3:
+    label: 3 AVs, constant +1 m/s^2
+    kind: controller
+    name: constant_accel
+    env: ring_multi
+    overrides: [controller.accel=1.0]
+  untrained_shared_ppo_3:
+    label: 3 AVs, shared PPO, untrained (init 0)
+    kind: controller
+    name: untrained
+    env: ring_multi
+    overrides: [controller.algo=shared_ppo, controller.init_seed=0]
     seed_value: 4.85
   ppo:
     label: PPO, single agent
@@ -40,12 +84,14 @@ rows:
     frames: 360000
     overrides: []
     seed_value: 5.2
+    note: "360k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
   shared_ppo:
     label: PPO, distributed (shared policy)
     name: shared_ppo
     env: ring_multi
     frames: 180000
     overrides: []
+    note: "180k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
     seed_value: 5.1
   independent_ppo:
     label: PPO, fully independent
@@ -53,6 +99,7 @@ rows:
     env: ring_multi
     frames: 180000
     overrides: []
+    note: "180k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
     seed_value: 2.4
   vdn:
     label: VDN
@@ -60,6 +107,7 @@ rows:
     env: ring_multi
     frames: 120000
     overrides: []
+    note: "120k frames (seed: 1M); GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6); 3 accelerations (seed: 2)"
     seed_value: 5.8
   qmix:
     label: QMIX
@@ -67,3 +115,4 @@ rows:
     env: ring_multi
     frames: 120000
     overrides: []
+    note: "120k frames (seed: 1M); GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6); 3 accelerations (seed: 2)"
