@@ -44,7 +44,9 @@ def test_follower_stopper_dissolves_the_wave_at_260m_and_drives_at_its_desired_s
 
 
 def test_uniform_flow_without_noise_holds_the_analytic_equilibrium():
-    metrics = evaluate(IDMController(), length=230.4, noise=0.0)
+    # SUMO's IDM against the analytic equilibrium: the seed's fail-safe, whose stop rule never binds here
+    # (the default time-headway rule keeps the AV a step's travel further back than the humans' IDM spacing)
+    metrics = evaluate(IDMController(), length=230.4, noise=0.0, failsafe="seed")
     v_eq = equilibrium_speed(230.4 / 22 - 5.0, IDMParams())
     assert v_eq == pytest.approx(3.47, abs=0.02)  # SPEC: 3.47 m/s measured in SUMO
     assert abs(metrics["mean_speed"] - v_eq) / v_eq < 0.02

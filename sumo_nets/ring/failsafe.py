@@ -7,8 +7,12 @@ from now on, braking as hard itself (a 1 m margin at standstill). The default
 speed for the humans by tailgating: the same stop with ``s0`` to spare and a time headway ``T``
 on top, v' dt + D(v') + T v' <= gap - s0 + (the leader's stop). Because it plans the stop, it
 brakes early for a queue ahead and the gap stays above ``s0 + T v`` whenever the leader brakes
-no harder than ``decel``. It brakes at no more than ``decel`` (an AV handed over inside a jam
-closes on that spacing gradually); only the seed's rule, which it also applies, brakes harder.
+no harder than ``decel``. At a steady speed v behind a leader as fast, the worst case of the
+leader braking within this step makes it ask for s0 + (T + dt) v + decel dt^2: a step's travel
+more than the humans' IDM spacing (about 1.1 s at T = 1 s), which costs an AV-led uniform flow a
+few per cent of the analytic equilibrium speed. It brakes at no more than ``decel`` (an AV
+handed over inside a jam closes on that spacing gradually); only the seed's rule, which it also
+applies, brakes harder.
 Positions follow SUMO's Euler update (x' = x + v' dt), under which stopping from speed v at
 ``decel`` takes about v^2 / (2 decel) + v dt / 2. The leader's speed after this step is taken
 at its worst, max(0, v_l - decel dt). Braking to the safe speed may exceed the action bound:
