@@ -10,10 +10,23 @@ SHORT = [
     "study.protocol.window_s=5",
     "study.eval_seeds=[0]",
 ]
-KEEP = ("equilibrium", "idm", "vdn")
+KEEP = ("equilibrium", "idm", "constant_creep", "untrained_ppo_0", "vdn")
 DROP = [
     f"~study.rows.{row}"
-    for row in ("follower_stopper", "pi_saturation", "ppo", "shared_ppo", "independent_ppo", "qmix")
+    for row in (
+        "follower_stopper",
+        "pi_saturation",
+        "constant_full",
+        "untrained_ppo_1",
+        "untrained_ppo_2",
+        "constant_creep_3",
+        "constant_full_3",
+        "untrained_shared_ppo_3",
+        "ppo",
+        "shared_ppo",
+        "independent_ppo",
+        "qmix",
+    )
 ]
 
 
@@ -32,9 +45,10 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     assert result.returncode == 0, result.stderr
     rows = list(csv.DictReader(open(tmp_path / "results.csv")))
     assert [r["row"] for r in rows] == list(KEEP)
-    assert rows[2]["seeds"] == "2" and rows[2]["over"] == "training seeds" and rows[2]["seed_value"] == "5.8"
+    assert rows[4]["seeds"] == "2" and rows[4]["over"] == "training seeds" and rows[4]["seed_value"] == "5.8"
     assert float(rows[0]["velocity_mean"]) == pytest.approx(4.816, abs=1e-3)  # the analytic equilibrium at 260 m
-    assert "| VDN | ring_multi |" in (tmp_path / "results.md").read_text()
+    text = (tmp_path / "results.md").read_text()
+    assert "| VDN (120k frames (seed: 1M)" in text and "| constant +0.05 m/s^2 | ring |" in text
     assert (tmp_path / "saturated_velocity.png").stat().st_size > 5_000
     for row in KEEP:
         assert (tmp_path / "rows" / row / "space_time.png").exists()
