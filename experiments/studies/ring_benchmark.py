@@ -40,7 +40,7 @@ import numpy as np
 from hydra import compose
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from controllers import IDMParams, equilibrium_speed
+from controllers import equilibrium_speed
 from controllers.errors import ConfigError
 from experiments import configs, learned, subprocess_train
 from experiments.plots import plt
@@ -370,9 +370,12 @@ def table_lines(results: dict[str, Any], lengths: list[float], metric: str, titl
     return [*lines, ""]
 
 
-def equilibrium_curve(lengths: list[float], num_vehicles: int, vehicle_length: float) -> tuple[np.ndarray, np.ndarray]:
-    grid = np.linspace(min(lengths) - 5, max(lengths) + 5, 60)
-    return grid, np.array([equilibrium_speed(L / num_vehicles - vehicle_length, IDMParams()) for L in grid])
+def equilibrium_points(results: dict[str, Any], lengths: list[float]) -> list[float]:
+    """The analytic uniform-flow speed at each length, as the runs computed it from their own env."""
+    _, per_length = entries(next(iter(results.values())))[0]
+    return [
+        float(np.mean([v for v in unit_values(per_length[L], "equilibrium_speed") if v is not None])) for L in lengths
+    ]
 
 
 def several_avs(per_length: dict[float, list[Any]]) -> bool:
@@ -407,8 +410,8 @@ def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> N
                 )
                 ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
         if metric == "saturated_velocity":
-            grid, v_eq = equilibrium_curve(lengths, 22, 5.0)
-            ax.plot(grid, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
+            v_eq = equilibrium_points(results, lengths)
+            ax.plot(lengths, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
         ax.set(xlabel="ring length, m", ylabel=ylabel)
         ax.grid(alpha=0.3)
     axes[2].set_yscale("log")
