@@ -1,36 +1,52 @@
-"""Training throughput: frames/s of whole training (collection and updates) per algo and worker count.
+"""Training throughput: frames/s of whole training (collection and updates) per algo and worker count,
+each beside the env's own rate, measured in the same run, and SB3's PPO on the same env.
 
-    python -m experiments.bench_train                      # every algo, 1 and 2 workers
+    python -m experiments.bench_train                      # every algo, 1 and 2 workers (about 3 minutes)
     python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # several-agent algos
-    python -m experiments.bench_train algos=[ppo] workers=[1,2,4] frames=60000
+    python -m experiments.bench_train algos=[ppo] workers=[1,2] seconds=30 sb3=false
+    python -m experiments.bench_train algos=[ppo,dqn] 'envs_per_worker=[4,8,16]'   # batched envs per worker
     python -m experiments.bench_train algos=[dqn] "overrides=['algo.train_every=1']"  # train-config overrides
 
-Each cell trains a fresh learner for ``frames`` frames after one untimed warm-up batch that
-starts the worker processes; its own algo defaults apply (conf/algo + conf/tuned/<env>_<algo>.yaml).
-Several-agent algos run on ``multi_agent_env`` (by default the ring with 3 AVs); a frame is one
-env step of all agents.
+Each cell trains a fresh learner with its algo's defaults (conf/algo + conf/tuned/<env>_<algo>.yaml,
+then ``algo_overrides`` and ``overrides``) and times ``seconds`` of it, from the end of the first batch
+after the random warm-up frames (the first batch pays for starting the workers). The env's own
+rate is the same env and config stepped with random actions in one process, resets (and their
+warm-up) included: the most a learner could reach in one process. The ``envs_per_worker`` cells,
+for the algos in ``batched_algos``, use one worker that steps that many envs as one batch, each
+env in a process of its own (``collector.envs_per_worker``); their ``frames_per_batch`` is rounded
+up to a multiple of it, which leaves the updates per frame as they are. Several-agent algos run on ``multi_agent_env``
+(by default the ring with 3 AVs); a frame is one env step of all agents.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import time
+from typing import Any
 
 from hydra import compose
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
+from pettingzoo import ParallelEnv
 
 from controllers.errors import ConfigError
 from experiments import configs
 from experiments.cli import output_dir, run
 from marl import LEARNERS, CollectorConfig, caps, make_learner
+from marl.learner import StopTraining
 
 
 def check(cfg: DictConfig) -> None:
     configs.env_config(cfg.env)
     configs.seeds(cfg.seed, "seed")
-    if cfg.frames < 1 or not cfg.workers or min(cfg.workers) < 1:
-        raise ConfigError("workers", f"frames must be >= 1 and workers a list of counts >= 1 (got {list(cfg.workers)})")
-    unknown = [a for a in cfg.algos if a not in LEARNERS]
+    if not cfg.workers or min(cfg.workers) < 1:
+        raise ConfigError("workers", f"must be a list of worker counts >= 1 (got {list(cfg.workers)})")
+    if cfg.envs_per_worker and min(cfg.envs_per_worker) < 2:
+        raise ConfigError("envs_per_worker", f"must be a list of env counts >= 2 (got {list(cfg.envs_per_worker)})")
+    for key in ("seconds", "env_seconds"):
+        if not 0 < cfg[key] < math.inf:
+            raise ConfigError(key, f"must be a number of seconds > 0 (got {cfg[key]})")
+    unknown = [a for a in [*cfg.algos, *cfg.algo_overrides, *cfg.batched_algos] if a not in LEARNERS]
     if unknown:
         raise ConfigError("algos", f"unknown {unknown}; choose from {', '.join(LEARNERS)}")
 
@@ -38,37 +54,176 @@ def check(cfg: DictConfig) -> None:
 def train_config(cfg: DictConfig, algo: str) -> DictConfig:
     """The config `experiments.train env=ENV algo=ALGO OVERRIDES` would use; several-agent algos on multi_agent_env."""
     env = cfg.multi_agent_env if caps.SEVERAL_AGENTS in LEARNERS[algo].needs else cfg.env.name
-    return compose("train", overrides=[f"algo={algo}", f"env={env}", *cfg.overrides])
+    own = list(cfg.algo_overrides.get(algo, []))
+    return compose("train", overrides=[f"algo={algo}", f"env={env}", *own, *cfg.overrides])
 
 
-def frames_per_second(cfg: DictConfig, workers: int, frames: int, seed: int) -> float:
+def frames_per_second(cfg: DictConfig, workers: int, envs: int, seconds: float, seed: int) -> float:
     task, env_cfg = configs.env_config(cfg.env)
     algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
-    learner = make_learner(task.env_source(env_cfg), algo_cfg, CollectorConfig(workers=workers), seed)
+    count = workers * envs
+    algo_cfg.frames_per_batch = -(-algo_cfg.frames_per_batch // count) * count
+    collector = CollectorConfig(workers=workers, envs_per_worker=envs)
+    learner = make_learner(task.env_source(env_cfg), algo_cfg, collector, seed)
+    start_after = learner._init_random_frames() + learner._frames_per_batch()
     marks: list[tuple[float, int]] = []
-    learner.train(
-        frames + algo_cfg.frames_per_batch, [lambda lr, _: marks.append((time.perf_counter(), lr.frames_done))]
-    )
-    (t0, f0), (t1, f1) = marks[0], marks[-1]  # the first batch pays for starting the workers
+
+    def clock(lr: Any, _: dict) -> None:
+        if lr.frames_done < start_after:
+            return
+        marks.append((time.perf_counter(), lr.frames_done))
+        if len(marks) >= 3 and marks[-1][0] - marks[0][0] >= seconds:
+            raise StopTraining
+
+    learner.train(10**12, [clock])
+    (t0, f0), (t1, f1) = marks[0], marks[-1]
     return (f1 - f0) / (t1 - t0)
 
 
+def env_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> float:
+    """The training env itself, stepped with random actions, resets included, in this process."""
+    task, env_cfg = configs.env_config(cfg.env)
+    env = task.make_env(env_cfg, **task.learner_env_overrides)
+    several = isinstance(env, ParallelEnv)
+    try:
+        frames, episode = 0, 0
+        start = time.perf_counter()
+        env.reset(seed=seed)
+        spaces = {a: env.action_space(a) for a in env.possible_agents} if several else {None: env.action_space}
+        for k, space in enumerate(spaces.values()):
+            space.seed(seed + k)
+        while frames == 0 or time.perf_counter() - start < seconds:
+            if several:
+                _, _, terminated, truncated, _ = env.step({a: s.sample() for a, s in spaces.items()})
+                done = any(terminated.values()) or any(truncated.values())
+            else:
+                _, _, term, trunc, _ = env.step(spaces[None].sample())
+                done = term or trunc
+            frames += 1
+            if done:
+                episode += 1
+                env.reset(seed=seed + episode)
+        return frames / (time.perf_counter() - start)
+    finally:
+        env.close()
+
+
+def sb3_ppo_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> tuple[float, dict[str, Any]] | None:
+    """Stable-Baselines3's PPO on the same env, in one process, with tmarl's PPO batch, epochs,
+    minibatch and network; None without the [sb3] extra."""
+    try:
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.callbacks import BaseCallback
+    except ImportError:
+        return None
+    task, env_cfg = configs.env_config(cfg.env)
+    algo = cfg.algo
+    settings = {
+        "n_steps": int(algo.frames_per_batch),
+        "batch_size": int(algo.minibatch_size),
+        "n_epochs": int(algo.epochs),
+        "net_arch": list(algo.num_cells),
+    }
+    env = task.make_env(env_cfg, **task.learner_env_overrides)
+    marks: list[tuple[float, int]] = []
+
+    class Clock(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            marks.append((time.perf_counter(), self.num_timesteps))
+
+        def _on_step(self) -> bool:
+            return not (len(marks) >= 3 and time.perf_counter() - marks[1][0] >= seconds)
+
+    try:
+        model = PPO(
+            "MlpPolicy",
+            env,
+            n_steps=settings["n_steps"],
+            batch_size=settings["batch_size"],
+            n_epochs=settings["n_epochs"],
+            policy_kwargs={"net_arch": settings["net_arch"]},
+            device="cpu",
+            seed=seed,
+            verbose=0,
+        )
+        model.learn(total_timesteps=10**12, callback=Clock())
+    finally:
+        env.close()
+    (t0, f0), (t1, f1) = marks[1], marks[-1]  # from the end of the first rollout and update
+    return (f1 - f0) / (t1 - t0), settings
+
+
+def env_key(cfg: DictConfig) -> str:
+    return json.dumps(OmegaConf.to_container(cfg.env, resolve=True), sort_keys=True)
+
+
 def job(cfg: DictConfig) -> None:
-    rows = {}
+    started = time.perf_counter()
     train_cfgs = {algo: train_config(cfg, algo) for algo in cfg.algos}  # inside Hydra: compose needs no init
+    # The envs' own rates first, on a quiet machine: a cell's worker processes may take a moment to exit.
+    env_rates: dict[str, float] = {}
     for algo, train_cfg in train_cfgs.items():
-        rows[algo] = {}
-        for workers in cfg.workers:
-            fps = frames_per_second(train_cfg, workers, cfg.frames, cfg.seed)
-            rows[algo][workers] = fps
-            print(f"  {algo:<12} workers={workers}  {fps:8.0f} frames/s", flush=True)
-    print("\n| algo | " + " | ".join(f"{w} worker{'s' if w > 1 else ''}" for w in cfg.workers) + " | speed-up |")
-    print("|---|" + "---|" * (len(cfg.workers) + 1))
-    for algo, cells in rows.items():
-        base = cells[cfg.workers[0]]
-        speedup = cells[cfg.workers[-1]] / base
-        print(f"| {algo} | " + " | ".join(f"{v:.0f}" for v in cells.values()) + f" | {speedup:.2f}x |")
-    (output_dir() / "bench_train.json").write_text(json.dumps(rows, indent=2) + "\n")
+        key = env_key(train_cfg)
+        if key not in env_rates:
+            env_rates[key] = env_frames_per_second(train_cfg, cfg.env_seconds, cfg.seed)
+            print(f"  env={train_cfg.env.name} ({algo}'s config) itself: {env_rates[key]:8.0f} frames/s", flush=True)
+    rows: dict[str, dict[str, Any]] = {}
+    for algo, train_cfg in train_cfgs.items():
+        key = env_key(train_cfg)
+        row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
+        for workers, envs in layouts(cfg, algo):
+            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed)
+            row["cells"][cell_name(workers, envs)] = fps
+            ratio = fps / env_rates[key]
+            print(
+                f"  {algo:<16} {cell_name(workers, envs):<20} {fps:8.0f} frames/s  ({ratio:.2f}x the env)", flush=True
+            )
+        rows[algo] = row
+    sb3 = None
+    if cfg.sb3 and "ppo" in train_cfgs:
+        sb3 = sb3_ppo_frames_per_second(train_cfgs["ppo"], cfg.seconds, cfg.seed)
+        if sb3 is None:
+            print("  SB3 not installed (pip install -e '.[sb3]'): no SB3 row")
+        else:
+            print(f"  SB3 PPO, one process     {sb3[0]:8.0f} frames/s  {sb3[1]}", flush=True)
+    print_table(cfg, rows, sb3)
+    result = {"rows": rows, "sb3_ppo": None if sb3 is None else {"frames_per_s": sb3[0], **sb3[1]}}
+    result["wall_s"] = time.perf_counter() - started
+    (output_dir() / "bench_train.json").write_text(json.dumps(result, indent=2) + "\n")
+    print(f"wall time {result['wall_s']:.0f} s; wrote {output_dir() / 'bench_train.json'}")
+
+
+def layouts(cfg: DictConfig, algo: str | None = None) -> list[tuple[int, int]]:
+    """(workers, envs per worker) of each cell: every worker count with one env, then (for
+    ``batched_algos``; all of them for ``algo=None``) one worker with each batch."""
+    batched = algo is None or algo in cfg.batched_algos
+    return [(w, 1) for w in cfg.workers] + [(1, k) for k in cfg.envs_per_worker if batched]
+
+
+def cell_name(workers: int, envs: int) -> str:
+    name = f"{workers} worker{'s' if workers > 1 else ''}"
+    return name if envs == 1 else f"{name} x {envs} envs"
+
+
+def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: tuple[float, dict] | None) -> None:
+    names = [cell_name(w, k) for w, k in layouts(cfg)]
+    first, last = cell_name(cfg.workers[0], 1), cell_name(cfg.workers[-1], 1)
+    fastest = "best ÷ env"
+    print(f"\n| algo | env | env frames/s | {' | '.join(names)} | {first} ÷ env | {fastest} | {last} ÷ {first} |")
+    print("|---|---|---|" + "---|" * (len(names) + 3))
+    for algo, row in rows.items():
+        cells, env_rate = row["cells"], row["env_frames_per_s"]
+        values = " | ".join(f"{cells[name]:.0f}" if name in cells else "" for name in names)
+        ratios = (
+            f"{cells[first] / env_rate:.2f} | {max(cells.values()) / env_rate:.2f} | {cells[last] / cells[first]:.2f}x"
+        )
+        print(f"| {algo} | {row['env']} | {env_rate:.0f} | {values} | {ratios} |")
+    if sb3 is not None and "ppo" in rows:
+        cells = rows["ppo"]["cells"]
+        print(
+            f"\nSB3 PPO {sb3[0]:.0f} frames/s in one process; tmarl PPO / SB3: {first} {cells[first] / sb3[0]:.2f}, "
+            + ", ".join(f"{name} {cells[name] / sb3[0]:.2f}" for name in names if name != first and name in cells)
+        )
 
 
 def main() -> None:

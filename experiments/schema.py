@@ -79,8 +79,11 @@ class BenchSchema:
     warmup_steps: int = 500  # untimed steps first, so every loop starts in moving traffic
     seed: int = 0
     record: bool = False  # what an MCAP recording costs an evaluation (for the tasks that time it)
-    repeats: int = 2  # record=true: runs of each kind, the fastest compared
+    repeats: int = 3  # runs of each kind, alternating, the fastest compared (env=ring; record=true)
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)  # record=true: the evaluation timed
+    # scaling=true: steps/s against vehicle count instead (scaling.png); vehicles: the counts, null: the task's
+    scaling: bool = False
+    vehicles: list[int] | None = None
 
 
 @dataclass
@@ -89,7 +92,12 @@ class BenchTrainSchema:
     multi_agent_env: str = MISSING  # the env group option the several-agent algorithms train on
     algos: list[str] = field(default_factory=lambda: ["dqn", "ppo", "shared_ppo", "independent_ppo", "vdn", "qmix"])
     workers: list[int] = field(default_factory=lambda: [1, 2])
-    frames: int = 30_000  # timed frames per cell
+    envs_per_worker: list[int] = field(default_factory=lambda: [8])  # cells of 1 worker stepping this many envs
+    batched_algos: list[str] = field(default_factory=lambda: ["dqn", "ppo"])  # the algos those cells run for
+    seconds: float = 5.0  # timed wall seconds per cell, after its first batch
+    env_seconds: float = 2.0  # timed wall seconds of each training env by itself
+    sb3: bool = True  # time SB3's PPO on the same env beside tmarl's (with the [sb3] extra)
+    algo_overrides: dict[str, list[str]] = field(default_factory=dict)  # per algo, before ``overrides``
     overrides: list[str] = field(default_factory=list)  # applied to each algo's train config
     seed: int = 0
 

@@ -11,8 +11,9 @@ import signal
 from collections.abc import Callable
 from typing import Any
 
+import torch
 from torchrl.collectors import Collector, MultiSyncCollector
-from torchrl.envs import Compose, EnvBase, RewardSum, StepCounter, Transform, TransformedEnv
+from torchrl.envs import Compose, EnvBase, ParallelEnv, RewardSum, StepCounter, Transform, TransformedEnv
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
 from marl.config import CollectorConfig
@@ -20,10 +21,26 @@ from marl.envs import EnvMaker
 
 
 class WithEpisodeStats:
-    """Picklable env factory adding the episode return and length to every step, and a learner's own transforms."""
+    """Picklable env factory adding the episode return and length to every step, and a learner's own transforms.
 
-    def __init__(self, make: EnvMaker, extra: Callable[[], list[Transform]] | None = None) -> None:
-        self.make, self.extra = make, extra
+    With ``envs`` > 1 it builds that many envs stepped as one batch: ``make_vector(envs)`` where the
+    source has it, else TorchRL's ParallelEnv of ``make``."""
+
+    def __init__(
+        self,
+        make: EnvMaker,
+        extra: Callable[[], list[Transform]] | None = None,
+        envs: int = 1,
+        make_vector: Callable[[int], EnvBase] | None = None,
+    ) -> None:
+        self.make, self.extra, self.envs, self.make_vector = make, extra, envs, make_vector
+
+    def base_env(self) -> EnvBase:
+        if self.envs == 1:
+            return self.make()
+        if self.make_vector is not None:
+            return self.make_vector(self.envs)
+        return ParallelEnv(self.envs, self.make, mp_start_method="spawn")
 
     def __call__(self) -> EnvBase:
         if multiprocessing.parent_process() is not None:
@@ -31,8 +48,11 @@ class WithEpisodeStats:
             # could leave the learner waiting on it forever; the learner alone handles it,
             # saves its checkpoint and shuts the workers down.
             signal.signal(signal.SIGINT, signal.SIG_IGN)
+            # One policy forward per step on a tiny network: a second thread only competes with
+            # the learner's process and the other workers for the cores (docs/performance.md).
+            torch.set_num_threads(1)
         transforms = [RewardSum(), StepCounter(), *(self.extra() if self.extra else [])]
-        return TransformedEnv(self.make(), Compose(*transforms))
+        return TransformedEnv(self.base_env(), Compose(*transforms))
 
 
 def standard_start_method() -> None:
@@ -46,6 +66,7 @@ def standard_start_method() -> None:
 
 def make_collector(
     make: EnvMaker,
+    make_vector: Callable[[int], EnvBase] | None,
     extra_transforms: Callable[[], list[Transform]] | None,
     policy: Any,
     cfg: CollectorConfig,
@@ -54,7 +75,7 @@ def make_collector(
     seed: int,
     init_random_frames: int = 0,
 ):
-    makers = [WithEpisodeStats(make, extra_transforms)] * cfg.workers
+    makers = [WithEpisodeStats(make, extra_transforms, cfg.envs_per_worker, make_vector)] * cfg.workers
     if cfg.backend == "ray":
         from torchrl.collectors.distributed import RayCollector
 

@@ -16,12 +16,17 @@ COLLECTOR_BACKENDS = ("process", "ray")
 @dataclass
 class CollectorConfig:
     workers: int = 1  # env worker processes; libsumo runs one simulation per process
+    # envs each worker steps as one batch, so the policy runs once per batch; each env runs in a
+    # process of its own (Gymnasium's AsyncVectorEnv, or TorchRL's ParallelEnv for several agents)
+    envs_per_worker: int = 1
     backend: str = "process"  # process: torchrl MultiSyncCollector; ray: torchrl RayCollector
     ray_address: str | None = None  # None starts a local Ray cluster
 
     def validate(self, key: str = "collector") -> None:
         if self.workers < 1:
             raise ConfigError(f"{key}.workers", f"must be >= 1 (got {self.workers})")
+        if self.envs_per_worker < 1:
+            raise ConfigError(f"{key}.envs_per_worker", f"must be >= 1 (got {self.envs_per_worker})")
         if self.backend not in COLLECTOR_BACKENDS:
             raise ConfigError(
                 f"{key}.backend", f"must be one of {', '.join(COLLECTOR_BACKENDS)} (got {self.backend!r})"

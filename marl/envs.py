@@ -83,6 +83,9 @@ class EnvSource:
     make_raw: Callable[[], Any] | None = None
     # The task's known model, for model-based learners (marl.fuzzy); None where it has none.
     model: AgentModel | None = None
+    # ``make_vector(k)``: k of these envs as one batched TorchRL env, each in its own process,
+    # stepped together (collector.envs_per_worker); None: TorchRL's ParallelEnv of ``make``.
+    make_vector: Callable[[int], EnvBase] | None = None
 
     @classmethod
     def probe(
@@ -91,6 +94,7 @@ class EnvSource:
         name: str,
         make_raw: Callable[[], Any] | None = None,
         model: AgentModel | None = None,
+        make_vector: Callable[[int], EnvBase] | None = None,
     ) -> EnvSource:
         env = make()
         try:
@@ -116,7 +120,7 @@ class EnvSource:
             action_spec = env.action_spec.clone()
         finally:
             env.close()
-        return cls(make, obs_shape, action_spec, name, make_raw=make_raw, model=model)
+        return cls(make, obs_shape, action_spec, name, make_raw=make_raw, model=model, make_vector=make_vector)
 
     @property
     def discrete(self) -> bool:

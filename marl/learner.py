@@ -150,9 +150,10 @@ class TorchRLLearner(Learner):
     """A learner trained from a TorchRL collector's batches: every learner but the tabular one."""
 
     def __init__(self, source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> None:
-        if cfg.frames_per_batch % collector.workers:
+        envs = collector.workers * collector.envs_per_worker
+        if cfg.frames_per_batch % envs:
             raise ValueError(
-                f"algo.frames_per_batch: must be a multiple of collector.workers={collector.workers} "
+                f"algo.frames_per_batch: must be a multiple of collector.workers x envs_per_worker = {envs} "
                 f"(got {cfg.frames_per_batch})"
             )
         super().__init__(source, cfg, collector, seed)
@@ -194,6 +195,7 @@ class TorchRLLearner(Learner):
         policy = self._collection_policy()
         collector = make_collector(
             self.source.make,
+            self.source.make_vector,
             self._env_transforms(),
             policy,
             self.collector_cfg,

@@ -127,5 +127,6 @@ class RecurrentTransforms:
             },
             default_value=0.0,
             reset_key="_reset",  # the episode's root reset, not a per-agent one
+            expand_specs=True,  # to the env's batch (collector.envs_per_worker)
         )
         return [InitTracker(), primer]

@@ -77,7 +77,9 @@ class ValueDecompositionLearner(QLearner):
         self.reward_sum, self.reward_count = 0.0, 0
         self.buffer = TensorDictReplayBuffer(
             storage=LazyTensorStorage(cfg.buffer_size),
-            sampler=SliceSampler(slice_len=cfg.seq_len, traj_key=TRAJ_KEY, strict_length=True),
+            # cache_values: the trajectory boundaries are found once per extend, not once per sample
+            # (each scans the whole storage); the cache is dropped whenever the storage changes.
+            sampler=SliceSampler(slice_len=cfg.seq_len, traj_key=TRAJ_KEY, strict_length=True, cache_values=True),
             batch_size=cfg.batch_size * cfg.seq_len,
         )
 

@@ -77,9 +77,9 @@ def test_failsafe_never_lets_av_hit_a_leader_braking_at_full_decel():
     rng = np.random.default_rng(0)
     for _ in range(200):
         gap, v_l, v = rng.uniform(0.5, 20), rng.uniform(0, 15), rng.uniform(0, 15)
-        v = min(v, float(safe_speed(np.array([gap]), np.array([v_l]), dt, decel)[0]))
+        v = min(v, safe_speed(gap, v_l, dt, decel))
         for _ in range(400):  # leader brakes as hard as assumed; AV asks for full throttle
-            a = apply_failsafe(np.array([5.0]), np.array([v]), np.array([gap]), np.array([v_l]), dt, decel, 30.0)[0]
+            a = apply_failsafe(5.0, v, gap, v_l, dt, decel, 30.0)
             v_l = max(0.0, v_l - decel * dt)
             v = v + a * dt
             gap += (v_l - v) * dt
@@ -94,9 +94,7 @@ def test_time_headway_failsafe_keeps_s0_plus_t_v_behind_a_leader_braking_up_to_d
         v_l, v = rng.uniform(0, 12), rng.uniform(0, 12)
         gap = s0 + headway * v + v**2 / (2 * decel) + rng.uniform(0, 20)  # starts where it can keep the rule
         for _ in range(300):  # the leader brakes, holds or speeds up at random; the AV asks for full throttle
-            a = apply_failsafe(
-                np.array([1.0]), np.array([v]), np.array([gap]), np.array([v_l]), dt, decel, 30.0, (s0, headway)
-            )[0]
+            a = apply_failsafe(1.0, v, gap, v_l, dt, decel, 30.0, (s0, headway))
             v_l = max(0.0, v_l + rng.uniform(-decel, 1.0) * dt)
             v = v + a * dt
             gap += (v_l - v) * dt

@@ -33,3 +33,10 @@ def test_gymnasium_vector_env_over_the_ring(mode):
     result = run("gymnasium_vector_ring.py", "--envs", "3", "--mode", mode, "--steps", "30")
     assert result.returncode == 0, result.stderr
     assert f"3 rings ({mode}): 30 steps each" in result.stdout
+
+
+def test_profile_of_a_training_frame_names_every_part():
+    result = run("profile_training_frame.py", "--algo", "dqn", "--steps", "50", "env.warmup_s=2")
+    assert result.returncode == 0, result.stderr
+    for part in ("TorchRL wrapper step", "policy forward", "in-process collector, whole frame", "learner update"):
+        assert part in result.stdout

@@ -144,3 +144,21 @@ def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
     with pytest.raises(OSError):
         ckpt.save(path, learner, "ppo", dataclasses.asdict(ALGOS["ppo"]), tasks.identity(CartPoleSchema()), {})
     assert path.read_bytes() == good and list(tmp_path.iterdir()) == [path]
+
+
+@pytest.mark.parametrize("algo", ["dqn", "ppo"])
+def test_a_worker_steps_several_envs_as_one_batch_and_counts_their_episodes(algo):
+    """collector.envs_per_worker: each env in its own process, one batch; episodes end on time in every one."""
+    learner = make_learner(source_for("ring", algo), ALGOS[algo], CollectorConfig(envs_per_worker=2), seed=0)
+    seen = []
+    learner.train(400, [lambda lr, stats: seen.append(stats)])
+    assert learner.frames_done == 400 and learner.updates_done > 0
+    # 10 s episodes of 0.1 s steps in two envs: 400 frames end 4 episodes, each 100 frames long
+    assert sum(s.get("episodes", 0) for s in seen) == 4
+    assert all(s["episode_length"] == 100 for s in seen if "episode_length" in s)
+
+
+def test_several_envs_per_worker_need_a_batch_that_splits_evenly():
+    cfg = dataclasses.replace(ALGOS["ppo"], frames_per_batch=101)
+    with pytest.raises(ValueError, match="multiple of collector.workers x envs_per_worker = 2"):
+        make_learner(source_for("ring", "ppo"), cfg, CollectorConfig(envs_per_worker=2), seed=0)

@@ -279,3 +279,14 @@ def test_multi_agent_learners_learn_far_better_than_chance(algo):
     untrained = signals_return(learner.policy())
     learner.train(3000)
     assert untrained <= 7.0 and signals_return(learner.policy()) >= 9.0
+
+
+def test_a_worker_steps_several_multi_agent_envs_as_one_batch():
+    """envs_per_worker for a ParallelEnv: TorchRL's ParallelEnv, and the recurrent state primed per env."""
+    env_cfg = RingEnvSchema(name="ring_multi", num_avs=2, action="discrete", warmup_s=1.0, horizon_s=10.0)
+    source = tasks.env_source(env_cfg)
+    cfg = ValueDecompositionConfig(name="vdn", **VALUE)
+    learner = make_learner(source, cfg, CollectorConfig(envs_per_worker=2), seed=0)
+    seen = []
+    learner.train(400, [lambda lr, stats: seen.append(stats)])
+    assert learner.frames_done == 400 and sum(s.get("episodes", 0) for s in seen) == 4

@@ -214,3 +214,30 @@ def test_observe_density_tells_the_policy_the_rings_mean_gap():
         assert len(seen) > 1
     finally:
         env.close()
+
+
+def test_without_step_info_the_env_drives_the_same_trajectory_and_returns_empty_infos():
+    action = np.array([0.3], np.float32)
+    with_info, without = RingEnv(**SHORT), RingEnv(**SHORT, step_info=False)
+    try:
+        for env in (with_info, without):
+            env.reset(seed=3)
+        for _ in range(50):
+            obs_a, reward_a, *_, info = with_info.step(action)
+            obs_b, reward_b, *_, empty = without.step(action)
+            np.testing.assert_array_equal(obs_a, obs_b)
+            assert reward_a == reward_b and empty == {} and "speeds" in info
+    finally:
+        with_info.close()
+        without.close()
+
+
+def test_training_envs_ask_for_no_info_and_the_cli_keeps_it_on(assert_refused_in_one_line, tmp_path):
+    from experiments import tasks
+
+    task = tasks.get("ring")
+    env = task.make_env(task.schema(), **task.learner_env_overrides)
+    assert env.task.cfg.step_info is False
+    env.close()
+    overrides = ["env=ring", "controller=idm", "env.step_info=false"]
+    assert_refused_in_one_line("experiments.evaluate", overrides, "error: env.step_info", tmp_path / "run")

@@ -6,6 +6,7 @@ defaults:
 
 steps: 5000
 warmup_steps: 500
+repeats: 3     # alternating runs of each loop; the best of each is compared
 
 hydra:
   job:

@@ -1,5 +1,6 @@
 # python -m experiments.bench_train: training frames/s per algo and worker count, by default on the ring
-# (env=ring for the one-agent algos, multi_agent_env=ring_multi with 3 AVs for the several-agent ones).
+# (env=ring for the one-agent algos, multi_agent_env=ring_multi with 3 AVs for the several-agent ones),
+# each beside the training env's own frames/s, and SB3's PPO on the same env.
 defaults:
   - bench_train_schema
   - env: ring
@@ -8,8 +9,22 @@ defaults:
 multi_agent_env: ring_multi   # where the several-agent algos train
 algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]
 workers: [1, 2]
-frames: 30000
+envs_per_worker: [8]   # and cells of 1 worker stepping 8 envs as one batch (collector.envs_per_worker),
+batched_algos: [dqn, ppo]   # for these: several-agent envs batch through TorchRL's ParallelEnv, slow to start, no faster here
+seconds: 4.0
+env_seconds: 2.0
+sb3: true
 seed: 0
+# Shorter first batches, so that a cell starts timing sooner. None changes the work per frame:
+# PPO keeps its minibatch (1000) and epochs (10), so a frame costs the same updates; VDN and QMIX
+# take one gradient step per train_every frames whatever the batch, and only collect fewer
+# random frames before they start learning.
+algo_overrides:
+  ppo: [algo.frames_per_batch=1000]
+  shared_ppo: [algo.frames_per_batch=1000]
+  independent_ppo: [algo.frames_per_batch=1000]
+  vdn: [algo.frames_per_batch=200, algo.init_random_frames=200]
+  qmix: [algo.frames_per_batch=200, algo.init_random_frames=200]
 
 hydra:
   job:

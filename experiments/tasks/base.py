@@ -65,6 +65,8 @@ class Task:
     default_episodes: ClassVar[int] = 10  # evaluation episodes when `episodes` is not given
     compare_columns: ClassVar[tuple[str, ...]] = ()  # the metrics experiments.compare tabulates
     has_paths: ClassVar[bool] = False  # experiments.path plans a greedy path on it (``check_start``, ``path``)
+    # make_env overrides for the envs learners train on, where nothing reads what they leave out
+    learner_env_overrides: ClassVar[Mapping[str, Any]] = {}
 
     # -- config ---------------------------------------------------------------------------------
 
@@ -132,7 +134,10 @@ class Task:
     def env_source(self, cfg: Any) -> EnvSource:
         """What a learner knows of the task: a picklable factory of TorchRL envs, and the model if any."""
         maker = TorchRLEnvMaker(self, cfg)
-        return EnvSource.probe(maker, self.name, make_raw=maker.raw, model=self.model(cfg))
+        source = EnvSource.probe(maker, self.name, make_raw=maker.raw, model=self.model(cfg))
+        if not source.multi_agent:
+            source.make_vector = maker.vector
+        return source
 
     # -- scoring and its outputs ----------------------------------------------------------------
 
@@ -225,6 +230,13 @@ class Task:
         if cfg.record:
             raise ConfigError("record", f"env={self.name} has no recording benchmark")
 
+    scaling_vehicles: ClassVar[tuple[int, ...]] = ()  # ``bench scaling=true``'s default counts; (): no sweep
+
+    def bench_scaling(self, cfg: DictConfig, env_cfg: Any, vehicles: list[int]) -> list[dict[str, Any]]:
+        """``bench scaling=true``: one row per (series, vehicle count): ``series``, ``vehicles``,
+        ``steps_per_s``, ``simulated_s_per_s``; a series is what is timed (the env, a bare loop ...)."""
+        raise NotImplementedError
+
 
 def describe_space(space: spaces.Space) -> str:
     if isinstance(space, spaces.Discrete):
@@ -251,7 +263,7 @@ class TorchRLEnvMaker:
         self.task, self.env_cfg = task, env_cfg
 
     def __call__(self) -> EnvBase:
-        env = self.task.make_env(self.env_cfg)
+        env = self.task.make_env(self.env_cfg, **self.task.learner_env_overrides)
         if isinstance(env, ParallelEnv):
             return pettingzoo_env(env)
         return GymWrapper(network_view(env), categorical_action_encoding=True, device="cpu")
@@ -259,6 +271,18 @@ class TorchRLEnvMaker:
     def raw(self) -> Any:
         """The task's own Gymnasium env, for learners that step it directly (tabular Q-learning)."""
         return self.task.make_env(self.env_cfg)
+
+    def vector(self, count: int) -> EnvBase:
+        """``count`` of the task's Gymnasium envs, each in its own process, as one batched TorchRL env."""
+        from gymnasium.vector import AsyncVectorEnv, AutoresetMode
+
+        # DISABLED: TorchRL resets the finished envs itself, so every step's next observation is the true one.
+        envs = AsyncVectorEnv([self.learner_view] * count, shared_memory=True, autoreset_mode=AutoresetMode.DISABLED)
+        return GymWrapper(envs, categorical_action_encoding=True, device="cpu")
+
+    def learner_view(self) -> Any:
+        """One Gymnasium env as learners see it (``network_view``), for a vector env's worker."""
+        return network_view(self.task.make_env(self.env_cfg, **self.task.learner_env_overrides))
 
 
 def network_view(env: Any) -> Any:

@@ -114,6 +114,13 @@ class HighwayTask(Task):
         title = f"{rebuild.label(recording)} ({run.get('backend')}, {run.get('traffic')}) (replayed)"
         return rebuild.header(recording) | scored, self.plots(trajectory, out, title), True
 
+    scaling_vehicles = (6, 25, 50, 100, 200)
+
+    def bench_scaling(self, cfg: DictConfig, env_cfg: HighwayEnvSchema, vehicles: list[int]) -> list[dict[str, Any]]:
+        from experiments.tasks import highway_bench
+
+        return highway_bench.scaling(replace(self.road(env_cfg), backend="sumo"), cfg, vehicles)
+
     def bench(self, cfg: DictConfig, env_cfg: HighwayEnvSchema, folder: Path) -> dict[str, Any]:
         from experiments.tasks import highway_bench
 

@@ -8,6 +8,7 @@ simulated second, random actions), the figure people usually quote for highway-e
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 from typing import Any
@@ -17,6 +18,7 @@ from omegaconf import DictConfig
 
 from controllers import HighwayRules
 from sumo_nets.highway import HighwayConfig, HighwayEnv
+from sumo_nets.highway.config import min_length
 
 
 def bench_backend(cfg: HighwayConfig, backend: str, steps: int, seed: int) -> dict[str, float]:
@@ -88,3 +90,21 @@ def run(road: HighwayConfig, cfg: DictConfig) -> dict[str, Any]:
         f"{stock['vehicles']} vehicles, 1 s decisions, {stock_steps} steps): {stock['steps_per_s']:.1f} steps/s"
     )
     return result
+
+
+def scaling(road: HighwayConfig, cfg: DictConfig, vehicles: list[int]) -> list[dict[str, Any]]:
+    """Both backends at each vehicle count (the road lengthened where the vehicles need it), and
+    highway-v0 at its own defaults as one reference point."""
+    rows = []
+    for n in vehicles:
+        sized = replace(road, num_vehicles=n)
+        sized = replace(sized, length=max(road.length, float(math.ceil(min_length(sized) / 100) * 100)))
+        steps = max(100, cfg.steps * max(road.num_vehicles, 1) // max(n, 1))
+        for backend, label in (("sumo", "SUMO backend"), ("highway_env", "highway-env backend")):
+            timed = bench_backend(sized, backend, steps, cfg.seed)
+            rows.append({"series": label, "vehicles": n, "steps": steps} | timed)
+            print(f"  {label:<20} {n:4d} vehicles  {timed['steps_per_s']:9.0f} steps/s", flush=True)
+    stock = bench_stock_highway_env(max(10, cfg.steps // 200), cfg.seed)
+    rows.append({"series": "highway-v0 (its defaults, 1 s steps)"} | stock)
+    print(f"  highway-v0            {stock['vehicles']:4d} vehicles  {stock['steps_per_s']:9.1f} steps/s")
+    return rows

@@ -131,8 +131,10 @@ class RingTask(Task):
     recorded_family = "ring"
     benchmark = "RingEnv's steps/s against a bare libsumo loop (record=true: what recording costs)"
 
+    learner_env_overrides = {"step_info": False}  # TorchRL reads no info: training builds none
+
     def check(self, cfg: RingEnvSchema) -> None:
-        validate(cfg)
+        check_ring(cfg)
         if cfg.num_avs != 1:
             raise ConfigError("num_avs", f"env=ring has exactly 1 AV (got {cfg.num_avs}); use env=ring_multi")
 
@@ -222,12 +224,25 @@ class RingTask(Task):
     def check_bench(self, cfg: DictConfig, env_cfg: Any) -> None:
         pass
 
+    scaling_vehicles = (22, 44, 88, 176)
+
+    def bench_scaling(self, cfg: DictConfig, env_cfg: RingEnvSchema, vehicles: list[int]) -> list[dict[str, Any]]:
+        from experiments.tasks import ring_bench
+
+        return ring_bench.scaling(self.ring_config(env_cfg), cfg, vehicles)
+
     def bench(self, cfg: DictConfig, env_cfg: RingEnvSchema, folder: Path) -> dict[str, Any]:
         from experiments.tasks import ring_bench, ring_recording_bench
 
         if cfg.record:
             return ring_recording_bench.run(self, cfg, env_cfg, folder)
         return ring_bench.run(self.ring_config(env_cfg), cfg)
+
+
+def check_ring(cfg: RingEnvSchema) -> None:
+    validate(cfg)
+    if not cfg.step_info:
+        raise ConfigError("step_info", "must stay true here: controllers and scoring read the info (training sets it)")
 
 
 TASK = register(RingTask())

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any
 
 import libsumo
@@ -24,7 +25,7 @@ from omegaconf import DictConfig
 from sumo_nets.ring import RingConfig, RingEnv
 from sumo_nets.sumo_home import sumo_binary
 
-TARGET_RATIO = 0.5
+TARGET_RATIO = 0.8  # the env within 25 % of a loop that does only the simulation's work
 TRACI_STEPS = 500  # TraCI makes a socket round trip per call: a short run tells its rate
 
 
@@ -100,25 +101,64 @@ def bench_bare(ring: RingConfig, steps: int, warmup_steps: int, seed: int, traci
 
 
 def run(ring: RingConfig, cfg: DictConfig) -> dict[str, Any]:
-    print(f"timing {cfg.steps} steps of each loop on the {ring.length:g} m ring with {ring.num_vehicles} vehicles ...")
-    env_rate = bench_env(ring, cfg.steps, cfg.warmup_steps, cfg.seed)
+    print(
+        f"timing {cfg.steps} steps of each loop on the {ring.length:g} m ring with {ring.num_vehicles} vehicles, "
+        f"best of {cfg.repeats} alternating runs ..."
+    )
+    # Alternating runs, each loop's best: on a shared machine one run's rate can swing by a fifth.
+    runs: dict[str, list[float]] = {"env": [], "no_info": [], "bare": []}
+    for _ in range(cfg.repeats):
+        runs["env"].append(bench_env(ring, cfg.steps, cfg.warmup_steps, cfg.seed))
+        runs["no_info"].append(bench_env(replace(ring, step_info=False), cfg.steps, cfg.warmup_steps, cfg.seed))
+        runs["bare"].append(bench_bare(ring, cfg.steps, cfg.warmup_steps, cfg.seed))
+    env_rate, no_info_rate, bare_rate = (max(runs[k]) for k in ("env", "no_info", "bare"))
     second_rate = bench_env(ring, cfg.steps, cfg.warmup_steps, cfg.seed, second=True)
-    bare_rate = bench_bare(ring, cfg.steps, cfg.warmup_steps, cfg.seed)
     traci_steps = max(1, min(cfg.steps, TRACI_STEPS))
     traci_rate = bench_bare(ring, traci_steps, min(cfg.warmup_steps, TRACI_STEPS), cfg.seed, traci_label="bench")
     result = {
         "env_steps_per_s": env_rate,
+        "env_no_info_steps_per_s": no_info_rate,
         "second_env_steps_per_s": second_rate,
         "bare_libsumo_steps_per_s": bare_rate,
         "bare_traci_steps_per_s": traci_rate,
         "ratio": env_rate / bare_rate,
         "target_ratio": TARGET_RATIO,
         "steps": cfg.steps,
+        "runs": runs,
         "traci_steps": traci_steps,
     }
     print(f"  RingEnv.step, the first simulation   {env_rate:9.0f} steps/s  (libsumo, this process)")
+    print(f"  RingEnv.step, no info (training)     {no_info_rate:9.0f} steps/s")
     print(f"  RingEnv.step, a second one           {second_rate:9.0f} steps/s  (libsumo in a worker process)")
     print(f"  bare libsumo loop                    {bare_rate:9.0f} steps/s")
     print(f"  bare loop over TraCI ({traci_steps} steps)    {traci_rate:9.0f} steps/s  (a labelled connection)")
     print(f"  ratio first env / bare libsumo       {result['ratio']:9.2f}   (target >= {TARGET_RATIO})")
     return result
+
+
+def scaling(ring: RingConfig, cfg: DictConfig, vehicles: list[int]) -> list[dict[str, Any]]:
+    """RingEnv (with and without step info) and the bare loop at each vehicle count, the ring
+    lengthened in proportion so that the density stays the configured one."""
+    rows = []
+    for n in vehicles:
+        sized = replace(ring, num_vehicles=n, length=ring.length * n / ring.num_vehicles, length_range=None)
+        steps = max(200, cfg.steps * ring.num_vehicles // n)
+        warmup = min(cfg.warmup_steps, steps)
+        timed = {
+            "RingEnv.step": bench_env(sized, steps, warmup, cfg.seed),
+            "RingEnv.step, no info (training)": bench_env(replace(sized, step_info=False), steps, warmup, cfg.seed),
+            "bare libsumo loop": bench_bare(sized, steps, warmup, cfg.seed),
+        }
+        for label, rate in timed.items():
+            rows.append(
+                {
+                    "series": label,
+                    "vehicles": n,
+                    "length_m": sized.length,
+                    "steps": steps,
+                    "steps_per_s": rate,
+                    "simulated_s_per_s": rate * ring.step_length,
+                }
+            )
+            print(f"  {label:<40} {n:4d} vehicles  {rate:9.0f} steps/s", flush=True)
+    return rows

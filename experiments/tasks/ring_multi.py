@@ -10,10 +10,10 @@ from typing import Any
 
 from experiments.tasks import register
 from experiments.tasks.base import per_agent
-from experiments.tasks.ring import RING_CONTROLLERS, RingEnvSchema, RingTask
+from experiments.tasks.ring import RING_CONTROLLERS, RingEnvSchema, RingTask, check_ring
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
-from sumo_nets.ring import RingParallelEnv, validate
+from sumo_nets.ring import RingParallelEnv
 
 CONTROLLERS = {
     **{name: per_agent(spec) for name, spec in RING_CONTROLLERS.items()},
@@ -28,7 +28,7 @@ class RingMultiTask(RingTask):
     benchmark = ""  # the ring's benchmark times the one-AV env (experiments.bench env=ring)
 
     def check(self, cfg: RingEnvSchema) -> None:
-        validate(cfg)
+        check_ring(cfg)
 
     def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
         return RingParallelEnv(self.ring_config(cfg, **overrides))

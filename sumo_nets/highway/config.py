@@ -81,6 +81,13 @@ def _positive(cfg: HighwayConfig, *keys: str) -> None:
             raise ConfigError(key, f"must be > 0 (got {value})")
 
 
+def min_length(cfg: HighwayConfig) -> float:
+    """The road length (m) at which no vehicle reaches the road's end within an episode."""
+    fastest = max(cfg.max_speed, cfg.profile.v0 + 3 * cfg.profile.sigma_v0)
+    ahead = cfg.lead_gap + cfg.spacing * (cfg.num_vehicles + 1) / 2 + cfg.jitter
+    return cfg.agent_start + ahead + fastest * cfg.horizon_steps * cfg.step_length
+
+
 def validate(cfg: HighwayConfig) -> None:
     """Raise ConfigError naming the first bad key; called before any simulation starts."""
     if cfg.backend not in BACKENDS:
@@ -117,9 +124,7 @@ def validate(cfg: HighwayConfig) -> None:
     first_row = cfg.vehicle_length + rows_behind * cfg.agent_spacing
     if cfg.agent_start < first_row:
         raise ConfigError("agent_start", f"must fit {cfg.num_agents} agents behind it: >= {first_row:g} m")
-    fastest = max(cfg.max_speed, cfg.profile.v0 + 3 * cfg.profile.sigma_v0)
-    ahead = cfg.lead_gap + cfg.spacing * (cfg.num_vehicles + 1) / 2 + cfg.jitter
-    need = cfg.agent_start + ahead + fastest * cfg.horizon_steps * cfg.step_length
+    need = min_length(cfg)
     if cfg.length < need:
         raise ConfigError(
             "length",

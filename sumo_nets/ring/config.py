@@ -45,6 +45,8 @@ class RingConfig:
     # observation: with length_range the density changes per episode, and the AV's own three
     # features cannot tell a dense ring from a sparse one
     observe_density: bool = False
+    # build step()'s info dicts; False: empty ones (training's envs, where nothing reads them)
+    step_info: bool = True
     measure_fuel: bool = False  # read SUMO's fuel rate (default emission class) per vehicle and step into the state
     obs_speed_scale: float = 15.0  # m/s; observation = speed / scale (Flow's choice)
     # m; observation = gap / scale. Flow divides by 270 m, which squeezes the gaps that matter

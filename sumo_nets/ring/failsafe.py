@@ -21,45 +21,47 @@ safety outranks the action range. A standstill margin keeps the bumpers apart on
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 STANDSTILL_MARGIN = 1.0  # m
 
 
+# Plain floats and math, one AV at a time: numpy's per-call cost on one-element arrays was a
+# fifth of a ring step (docs/performance.md).
 def safe_speed(
-    gap: np.ndarray,
-    leader_speed: np.ndarray,
+    gap: float,
+    leader_speed: float,
     dt: float,
     decel: float,
     margin: float = STANDSTILL_MARGIN,
     time_headway: float = 0.0,
-) -> np.ndarray:
+) -> float:
     """The largest v' with v' dt + D(v') + T v' <= gap - margin + v_l' dt + D(v_l'), D(v) = v^2/2b + v dt/2."""
-    lead = np.maximum(leader_speed - decel * dt, 0.0)
-    budget = gap - margin + lead * dt + lead**2 / (2 * decel) + lead * dt / 2
+    lead = max(leader_speed - decel * dt, 0.0)
+    budget = gap - margin + lead * dt + lead * lead / (2 * decel) + lead * dt / 2
     # v'^2 / (2 decel) + (1.5 dt + T) v' - budget <= 0
     linear = 1.5 * dt + time_headway
-    root = -linear + np.sqrt(np.maximum(linear**2 + 2 * budget / decel, 0.0))
-    return np.maximum(decel * root, 0.0)
+    root = -linear + math.sqrt(max(linear * linear + 2 * budget / decel, 0.0))
+    return max(decel * root, 0.0)
 
 
 def apply_failsafe(
-    accel: np.ndarray,
-    speed: np.ndarray,
-    gap: np.ndarray,
-    leader_speed: np.ndarray,
+    accel: float,
+    speed: float,
+    gap: float,
+    leader_speed: float,
     dt: float,
     decel: float,
     max_speed: float,
     headway: tuple[float, float] | None = None,
-) -> np.ndarray:
+) -> float:
     """The acceleration actually applied: the command, capped for safety, speed kept >= 0.
 
     ``headway`` = (min_gap m, time headway s) adds the time-headway rule; None is the seed's rule."""
     target = speed + accel * dt
     if headway is not None:
         spaced = safe_speed(gap, leader_speed, dt, decel, *headway)
-        target = np.minimum(target, np.maximum(spaced, speed - decel * dt))
-    target = np.minimum(target, safe_speed(gap, leader_speed, dt, decel))
-    target = np.clip(target, 0.0, max_speed)
+        target = min(target, max(spaced, speed - decel * dt))
+    target = min(target, safe_speed(gap, leader_speed, dt, decel))
+    target = min(max(target, 0.0), max_speed)
     return (target - speed) / dt

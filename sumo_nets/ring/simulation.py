@@ -56,6 +56,8 @@ class RingSimulation:
         self.last_av_accel = np.zeros(cfg.num_avs)
         self.leader = np.roll(np.arange(self.n), -1)  # one lane, no overtaking: fixed order
         self._leader_list = self.leader.tolist()
+        self._all_followers = [(self.ids[i], i, lead, self.ids[lead]) for i, lead in enumerate(self._leader_list)]
+        self._human_followers = [self._all_followers[i] for i in self.human_slots]
         self.dt = cfg.step_length
         self.noise_std = cfg.noise * (math.sqrt(self.dt) if cfg.noise_sqrt_dt else 1.0)
         self._listeners: list[StepListener] = []
@@ -128,7 +130,7 @@ class RingSimulation:
         """
         state = self.state
         assert state is not None, "reset() first"
-        target = self._idm_targets(self.human_slots if av_accel is not None else range(self.n))
+        target = self._idm_targets(self._human_followers if av_accel is not None else self._all_followers)
         if av_accel is not None:
             self.last_av_accel = self.av_applied_accel(np.asarray(av_accel, dtype=float))
             for k, slot in enumerate(self.av_slots):
@@ -145,47 +147,54 @@ class RingSimulation:
     def av_applied_accel(self, av_accel: np.ndarray) -> np.ndarray:
         """What the AVs' commanded accelerations become after the fail-safe."""
         state = self.state
-        avs = self._av_index
+        speeds, gaps, dt = state.speeds, state.gaps, self.dt
         if self.cfg.failsafe == "off":
-            return np.maximum(av_accel, -state.speeds[avs] / self.dt)
-        headway = (self.cfg.human.s0, self.cfg.av_min_time_headway) if self.cfg.failsafe == "time_headway" else None
-        return apply_failsafe(
-            av_accel,
-            state.speeds[avs],
-            state.gaps[avs],
-            state.speeds[self.leader[avs]],
-            self.dt,
-            self.cfg.failsafe_decel,
-            self.cfg.human.v0,
-            headway,
+            return np.maximum(av_accel, -speeds[self._av_index] / dt)
+        cfg = self.cfg
+        headway = (cfg.human.s0, cfg.av_min_time_headway) if cfg.failsafe == "time_headway" else None
+        leader = self._leader_list
+        return np.array(
+            [
+                apply_failsafe(
+                    float(accel),
+                    float(speeds[slot]),
+                    float(gaps[slot]),
+                    float(speeds[leader[slot]]),
+                    dt,
+                    cfg.failsafe_decel,
+                    cfg.human.v0,
+                    headway,
+                )
+                for accel, slot in zip(av_accel.tolist(), self.av_slots, strict=True)
+            ]
         )
 
-    def _idm_targets(self, slots) -> list[float]:
-        """SUMO's own IDM speed for the next step plus Gaussian acceleration noise, per slot."""
+    def _idm_targets(self, followers: list[tuple[str, int, int, str]]) -> list[float]:
+        """SUMO's own IDM speed for the next step plus Gaussian acceleration noise, for each
+        (id, slot, leader slot, leader id) in ``followers``; other slots keep their speed."""
         state = self.state
         # Plain lists: indexing numpy arrays one element at a time is the slow part of a step.
-        speeds, gaps, leader, ids = state.speeds.tolist(), state.gaps.tolist(), self._leader_list, self.ids
+        speeds, gaps = state.speeds.tolist(), state.gaps.tolist()
         s0, decel, dt = self.cfg.human.s0, self.cfg.human.decel, self.dt
         noise = (
             self._rng.normal(0.0, self.noise_std * dt, self.n) if self.noise_std > 0 else np.zeros(self.n)
         ).tolist()
         follow = libsumo.vehicle.getFollowSpeed
         target = list(speeds)
-        for slot in slots:
-            lead = leader[slot]
+        for vid, slot, lead, lead_id in followers:
             # getFollowSpeed takes the gap net of minGap, as getLeader reports it.
-            v = follow(ids[slot], speeds[slot], gaps[slot] - s0, speeds[lead], decel, ids[lead])
+            v = follow(vid, speeds[slot], gaps[slot] - s0, speeds[lead], decel, lead_id)
             target[slot] = max(0.0, v + noise[slot])
         return target
 
     def _read(self, previous_speeds: np.ndarray, collisions: int, controlled: bool) -> RingState:
-        vehicle = libsumo.vehicle
-        odometer = np.array([vehicle.getDistance(v) for v in self.ids])
-        speeds = np.array([vehicle.getSpeed(v) for v in self.ids])
+        vehicle, ids = libsumo.vehicle, self.ids
+        odometer = np.fromiter(map(vehicle.getDistance, ids), float, self.n)
+        speeds = np.fromiter(map(vehicle.getSpeed, ids), float, self.n)
         positions = (self._slot_start + odometer) % self.length
         gaps = (positions[self.leader] - positions) % self.length - self.cfg.human.length
         time = libsumo.simulation.getTime()
-        fuel = np.array([vehicle.getFuelConsumption(v) for v in self.ids]) if self.cfg.measure_fuel else None
+        fuel = np.fromiter(map(vehicle.getFuelConsumption, ids), float, self.n) if self.cfg.measure_fuel else None
         return RingState(
             time=time,
             positions=positions,

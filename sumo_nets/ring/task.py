@@ -20,21 +20,24 @@ def mean_gap(length: float, cfg: RingConfig) -> float:
     return (length / cfg.num_vehicles - cfg.human.length) / cfg.obs_gap_scale
 
 
-def observe(state: RingState, av_slots: np.ndarray, leader: np.ndarray, cfg: RingConfig, length: float) -> np.ndarray:
+def observe(state: RingState, av_slots: list[int], leader: list[int], cfg: RingConfig, length: float) -> np.ndarray:
     """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale (and, with
     ``observe_density``, the ring's mean gap, scaled the same way)."""
-    v = state.speeds[av_slots]
-    dv = state.speeds[leader[av_slots]] - v
-    gap = state.gaps[av_slots]
-    columns = [v / cfg.obs_speed_scale, dv / cfg.obs_speed_scale, gap / cfg.obs_gap_scale]
-    if cfg.observe_density:
-        columns.append(np.full(len(av_slots), mean_gap(length, cfg)))
-    return np.stack(columns, axis=1).astype(np.float32)
+    speeds, gaps = state.speeds.tolist(), state.gaps.tolist()  # floats: numpy is slow one element at a time
+    speed_scale, gap_scale = cfg.obs_speed_scale, cfg.obs_gap_scale
+    density = [mean_gap(length, cfg)] if cfg.observe_density else []
+    rows = []
+    for slot in av_slots:
+        v = speeds[slot]
+        rows.append([v / speed_scale, (speeds[leader[slot]] - v) / speed_scale, gaps[slot] / gap_scale, *density])
+    return np.array(rows, dtype=np.float32)
 
 
 def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig) -> float:
     """Seed eq. 4.1: the mean speed of all vehicles minus alpha times the AVs' mean |a|."""
-    return float(state.speeds.mean() - cfg.accel_penalty * np.abs(av_accel).mean())
+    # sum / count is what mean computes, without mean's Python-level overhead
+    mean_speed = state.speeds.sum() / state.speeds.size
+    return float(mean_speed - cfg.accel_penalty * (np.abs(av_accel).sum() / av_accel.size))
 
 
 def global_state(state: RingState, cfg: RingConfig) -> np.ndarray:
@@ -46,7 +49,7 @@ class RingTask:
     def __init__(self, cfg: RingConfig) -> None:
         self.cfg = cfg
         self.sim = RingSimulation(cfg)
-        self.av_slots = np.flatnonzero(self.sim.is_av)
+        self.av_slots = np.flatnonzero(self.sim.is_av).tolist()
         self.horizon_steps = round(cfg.horizon_s / cfg.step_length)
         self.steps = 0
         longest = max(cfg.length, *(cfg.length_range or [cfg.length]))
@@ -136,10 +139,13 @@ class RingTask:
         return rounded if lo <= rounded <= hi else drawn
 
     def _observe(self, state: RingState) -> np.ndarray:
-        obs = observe(state, self.av_slots, self.sim.leader, self.cfg, self.sim.length)
-        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+        obs = observe(state, self.av_slots, self.sim._leader_list, self.cfg, self.sim.length)
+        space = self.observation_space
+        return np.minimum(np.maximum(obs, space.low, out=obs), space.high, out=obs)  # np.clip, without its overhead
 
     def _infos(self, state: RingState, applied: np.ndarray) -> list[dict[str, Any]]:
+        if not self.cfg.step_info:
+            return [{} for _ in self.av_slots]
         shared = {
             "time": state.time,
             "length": self.sim.length,

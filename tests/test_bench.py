@@ -1,0 +1,49 @@
+"""The throughput commands: the vehicle-count sweep and the training benchmark, run with tiny budgets."""
+
+import json
+
+import pytest
+
+
+@pytest.mark.parametrize(
+    ("overrides", "start"),
+    [
+        (["env=warehouse", "scaling=true"], "error: scaling: env=warehouse has no vehicle-count sweep"),
+        (["env=ring", "scaling=true", "vehicles=[0,22]"], "error: vehicles"),
+    ],
+)
+def test_bad_sweeps_are_refused_in_one_line(assert_refused_in_one_line, tmp_path, overrides, start):
+    assert_refused_in_one_line("experiments.bench", overrides, start, tmp_path / "run")
+
+
+def test_ring_sweep_times_env_and_bare_loop_at_each_count_with_the_density_kept(run_cli, tmp_path):
+    args = ["env=ring", "scaling=true", "vehicles=[22,44]", "steps=200", "warmup_steps=10"]
+    result = run_cli("experiments.bench", *args, f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr
+    rows = json.loads((tmp_path / "scaling.json").read_text())
+    assert {(r["series"], r["vehicles"]) for r in rows} == {
+        (series, n)
+        for series in ("RingEnv.step", "RingEnv.step, no info (training)", "bare libsumo loop")
+        for n in (22, 44)
+    }
+    assert {r["vehicles"]: r["length_m"] for r in rows} == {22: 260.0, 44: 520.0}
+    assert all(r["steps_per_s"] > 0 and r["simulated_s_per_s"] == pytest.approx(r["steps_per_s"] * 0.1) for r in rows)
+    assert (tmp_path / "scaling.png").stat().st_size > 10_000 and "| bare libsumo loop | 44 |" in result.stdout
+
+
+def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path):
+    args = [
+        "algos=[ppo]",
+        "workers=[1]",
+        "envs_per_worker=[2]",
+        "seconds=0.2",
+        "env_seconds=0.2",
+        "algo_overrides.ppo=['algo.frames_per_batch=200','algo.minibatch_size=100','env.warmup_s=1']",
+    ]
+    result = run_cli("experiments.bench_train", *args, f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr
+    timed = json.loads((tmp_path / "bench_train.json").read_text())
+    ppo = timed["rows"]["ppo"]
+    assert ppo["env_frames_per_s"] > 0 and ppo["cells"]["1 worker"] > 0
+    assert timed["sb3_ppo"]["n_steps"] == 200 and timed["sb3_ppo"]["frames_per_s"] > 0
+    assert "tmarl PPO / SB3: 1 worker" in result.stdout
