@@ -13,9 +13,11 @@ after the random warm-up frames (the first batch pays for starting the workers).
 rate is the same env and config stepped with random actions in one process, resets (and their
 warm-up) included: the most a learner could reach in one process. The ``envs_per_worker`` cells,
 for the algos in ``batched_algos``, use one worker that steps that many envs as one batch, each
-env in a process of its own (``collector.envs_per_worker``); their ``frames_per_batch`` is rounded
-up to a multiple of it, which leaves the updates per frame as they are. Several-agent algos run on ``multi_agent_env``
-(by default the ring with 3 AVs); a frame is one env step of all agents.
+env in a process of its own (``collector.envs_per_worker``); their ``frames_per_batch`` is raised
+to ``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
+updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each).
+Several-agent algos run on ``multi_agent_env`` (by default the ring with 3 AVs); a frame is one
+env step of all agents.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ def check(cfg: DictConfig) -> None:
     configs.seeds(cfg.seed, "seed")
     if not cfg.workers or min(cfg.workers) < 1:
         raise ConfigError("workers", f"must be a list of worker counts >= 1 (got {list(cfg.workers)})")
+    if cfg.min_frames_per_env < 1:
+        raise ConfigError("min_frames_per_env", f"must be >= 1 (got {cfg.min_frames_per_env})")
     if cfg.envs_per_worker and min(cfg.envs_per_worker) < 2:
         raise ConfigError("envs_per_worker", f"must be a list of env counts >= 2 (got {list(cfg.envs_per_worker)})")
     for key in ("seconds", "env_seconds"):
@@ -58,11 +62,14 @@ def train_config(cfg: DictConfig, algo: str) -> DictConfig:
     return compose("train", overrides=[f"algo={algo}", f"env={env}", *own, *cfg.overrides])
 
 
-def frames_per_second(cfg: DictConfig, workers: int, envs: int, seconds: float, seed: int) -> float:
+def frames_per_second(
+    cfg: DictConfig, workers: int, envs: int, seconds: float, seed: int, min_frames_per_env: int = 1
+) -> float:
     task, env_cfg = configs.env_config(cfg.env)
     algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
     count = workers * envs
-    algo_cfg.frames_per_batch = -(-algo_cfg.frames_per_batch // count) * count
+    frames = max(algo_cfg.frames_per_batch, min_frames_per_env * envs)
+    algo_cfg.frames_per_batch = -(-frames // count) * count
     collector = CollectorConfig(workers=workers, envs_per_worker=envs)
     learner = make_learner(task.env_source(env_cfg), algo_cfg, collector, seed)
     start_after = learner._init_random_frames() + learner._frames_per_batch()
@@ -172,7 +179,7 @@ def job(cfg: DictConfig) -> None:
         key = env_key(train_cfg)
         row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
         for workers, envs in layouts(cfg, algo):
-            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed)
+            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env)
             row["cells"][cell_name(workers, envs)] = fps
             ratio = fps / env_rates[key]
             print(

@@ -93,9 +93,10 @@ class BenchTrainSchema:
     algos: list[str] = field(default_factory=lambda: ["dqn", "ppo", "shared_ppo", "independent_ppo", "vdn", "qmix"])
     workers: list[int] = field(default_factory=lambda: [1, 2])
     envs_per_worker: list[int] = field(default_factory=lambda: [8])  # cells of 1 worker stepping this many envs
-    batched_algos: list[str] = field(default_factory=lambda: ["dqn", "ppo"])  # the algos those cells run for
-    seconds: float = 5.0  # timed wall seconds per cell, after its first batch
-    env_seconds: float = 2.0  # timed wall seconds of each training env by itself
+    batched_algos: list[str] = field(default_factory=lambda: ["ppo"])  # the algos those cells run for
+    min_frames_per_env: int = 125  # those cells' frames_per_batch: at least this many per env
+    seconds: float = 3.0  # timed wall seconds per cell, after its first batch
+    env_seconds: float = 1.5  # timed wall seconds of each training env by itself
     sb3: bool = True  # time SB3's PPO on the same env beside tmarl's (with the [sb3] extra)
     algo_overrides: dict[str, list[str]] = field(default_factory=dict)  # per algo, before ``overrides``
     overrides: list[str] = field(default_factory=list)  # applied to each algo's train config

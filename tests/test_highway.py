@@ -258,3 +258,21 @@ def test_action_out_of_range_is_refused():
                 env.step(bad)
     finally:
         env.close()
+
+
+def test_without_step_info_the_highway_drives_the_same_and_returns_empty_infos(assert_refused_in_one_line, tmp_path):
+    from experiments import tasks
+
+    policy = [ACCELERATE] * 20 + [SHIFT_LANE] + [DO_NOTHING] * 20
+    with_info, without = HighwayEnv(traffic="medium"), HighwayEnv(traffic="medium", step_info=False)
+    try:
+        full, empty = run(with_info, policy, seed=5), run(without, policy, seed=5)
+    finally:
+        with_info.close()
+        without.close()
+    assert all(np.array_equal(a[0], b[0]) and a[1] == b[1] for a, b in zip(full, empty))
+    assert all(b[4] == {} for b in empty) and "vehicle_x" in full[-1][4]
+    task = tasks.get("highway")
+    assert task.learner_env_overrides == {"step_info": False}
+    overrides = ["env=highway", "controller=highway_rules", "env.step_info=false"]
+    assert_refused_in_one_line("experiments.evaluate", overrides, "error: env.step_info", tmp_path / "run")

@@ -423,10 +423,16 @@ def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> N
     plt.close(fig)
 
 
-def plot_headway(headways: dict[str, tuple[np.ndarray, np.ndarray]], length: float, path: Path) -> None:
+def plot_headway(
+    headways: dict[str, tuple[np.ndarray, np.ndarray]], length: float, path: Path, floor: float | None = None
+) -> None:
+    """Each row's AV time headway against time; ``floor``: the fail-safe's minimum, drawn as a line."""
     fig, ax = plt.subplots(figsize=(10, 4.5), dpi=110)
-    for label, (times, values) in headways.items():
-        ax.plot(times, values, linewidth=0.8, label=label)
+    colors = plt.get_cmap("tab20").colors  # more rows than tab10 has colours
+    for k, (label, (times, values)) in enumerate(headways.items()):
+        ax.plot(times, values, linewidth=0.8, label=label, color=colors[k % len(colors)])
+    if floor is not None:
+        ax.axhline(floor, color="black", linestyle="--", linewidth=1.0, label=f"fail-safe minimum {floor:g} s")
     ax.set(
         xlabel="time, s",
         ylabel="AV time headway (gap / speed), s",
@@ -467,5 +473,6 @@ def run(table: DictConfig, folder: Path) -> None:
         json.dumps({"config": OmegaConf.to_container(table.study), "rows": results}, indent=1, default=str) + "\n"
     )
     plot_lengths(results, lengths, folder / "lengths.png")
-    plot_headway(bench.headways, cfg.headway_length, folder / "headway.png")
+    floor = float(table.env.av_min_time_headway) if cfg.failsafe == "time_headway" else None
+    plot_headway(bench.headways, cfg.headway_length, folder / "headway.png", floor)
     bench.log(f"wrote {folder}/results.md, results.json, lengths.png, headway.png; total {total:.0f} s")

@@ -50,8 +50,10 @@ class HighwayTask(Task):
     recorded_family = "highway"
     benchmark = "steps/s on SUMO against the highway-env backend, on the same scenario"
 
+    learner_env_overrides = {"step_info": False}  # TorchRL reads no info: training builds none
+
     def check(self, cfg: HighwayEnvSchema) -> None:
-        highway.validate(cfg)
+        check_highway(cfg)
         if cfg.num_agents != 1:
             raise ConfigError(
                 "num_agents", f"env=highway has exactly 1 agent (got {cfg.num_agents}); use env=highway_multi"
@@ -125,6 +127,12 @@ class HighwayTask(Task):
         from experiments.tasks import highway_bench
 
         return highway_bench.run(replace(self.road(env_cfg), backend="sumo"), cfg)
+
+
+def check_highway(cfg: HighwayEnvSchema) -> None:
+    highway.validate(cfg)
+    if not cfg.step_info:
+        raise ConfigError("step_info", "must stay true here: controllers and scoring read the info (training sets it)")
 
 
 TASK = register(HighwayTask())

@@ -11,7 +11,7 @@ from typing import Any
 
 from experiments.tasks import register
 from experiments.tasks.base import per_agent
-from experiments.tasks.highway import HIGHWAY_CONTROLLERS, HighwayEnvSchema, HighwayTask
+from experiments.tasks.highway import HIGHWAY_CONTROLLERS, HighwayEnvSchema, HighwayTask, check_highway
 from marl import caps
 from sumo_nets import highway
 
@@ -23,7 +23,7 @@ class HighwayMultiTask(HighwayTask):
     benchmark = ""  # the highway's benchmark times the one-agent env (experiments.bench env=highway)
 
     def check(self, cfg: HighwayEnvSchema) -> None:
-        highway.validate(cfg)
+        check_highway(cfg)
 
     def make_env(self, cfg: HighwayEnvSchema, **overrides: Any) -> Any:
         return highway.HighwayParallelEnv(self.road(cfg, **overrides))

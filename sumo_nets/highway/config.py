@@ -68,6 +68,7 @@ class HighwayConfig:
     theta: list[float] = field(default_factory=lambda: [0.0, 0.2, 0.0, 0.0, -400.0, 0.0, 0.0, 0.0, 0.0])
     normalise_obs: bool = True  # divide the features by fixed scales (range, max speed); the reward uses raw ones
     lane_change_s: float = 1.0  # SUMO: duration of a lane change manoeuvre (0 = instantaneous)
+    step_info: bool = True  # build step()'s info dicts; False: empty ones (training's envs, where nothing reads them)
 
     @property
     def profile(self) -> TrafficProfile:

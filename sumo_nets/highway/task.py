@@ -148,6 +148,8 @@ class HighwayTask:
         return np.array([self._vehicle_index[vid] for vid in ids], dtype=np.int64)
 
     def _infos(self, views: list[tuple[np.ndarray, float, float]]) -> list[dict[str, Any]]:
+        if not self.cfg.step_info:
+            return [{} for _ in views]
         s = self.state
         shared = {
             "time": s.time,
