@@ -1,5 +1,5 @@
 """Model-based policies, pure numpy: IDM, FollowerStopper and PI with saturation; a rule-based highway driver;
-a constant acceleration (the trivial baseline)."""
+a constant and a random acceleration (the trivial baselines)."""
 
 from controllers.constant import ConstantAccel
 from controllers.follower_stopper import FollowerStopper, FollowerStopperParams
@@ -7,6 +7,7 @@ from controllers.highway_rules import HighwayRules, HighwayRulesParams
 from controllers.idm import IDMController, IDMParams, equilibrium_speed, idm_accel
 from controllers.pi_saturation import PISaturation, PISaturationParams
 from controllers.policy import PerAgent, Policy
+from controllers.random_accel import RandomAccel
 
 __all__ = [
     "ConstantAccel",
@@ -20,6 +21,7 @@ __all__ = [
     "PISaturationParams",
     "PerAgent",
     "Policy",
+    "RandomAccel",
     "equilibrium_speed",
     "idm_accel",
 ]

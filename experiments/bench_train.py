@@ -121,6 +121,7 @@ def sb3_ppo_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> tup
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.logger import Logger
     except ImportError:
         return None
     task, env_cfg = configs.env_config(cfg.env)
@@ -153,6 +154,7 @@ def sb3_ppo_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> tup
             seed=seed,
             verbose=0,
         )
+        model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's default makes a folder in /tmp per run
         model.learn(total_timesteps=10**12, callback=Clock())
     finally:
         env.close()

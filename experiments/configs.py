@@ -159,6 +159,8 @@ def algo_config(node: DictConfig, task: Task, env_cfg: Any, key: str = "algo") -
     refuse_non_finite(cfg, key)
     cfg.validate(key)
     check_match(cfg.name, task, env_cfg)
+    if getattr(cfg, "critic_state", False) and caps.GLOBAL_STATE not in task.offers(env_cfg):
+        raise ConfigError(f"{key}.critic_state", f"needs the env's global state(); env={task.name} has none")
     return cfg
 
 

@@ -135,6 +135,9 @@ class MultiAgentPPOConfig(PPOConfig):
 
     name: str = "shared_ppo"
     centralised_critic: bool = False  # the critic sees every agent's observation (MAPPO); False: its own only
+    # the critic also sees the env's global state (asymmetric actor-critic): on the ring, every
+    # vehicle's speed and gap, so it can tell where the waves are that decide the coming return
+    critic_state: bool = False
 
 
 @dataclass

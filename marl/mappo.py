@@ -13,7 +13,7 @@ from typing import Any
 
 import torch
 from tensordict import TensorDict
-from tensordict.nn import TensorDictModule
+from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
 from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
 from torchrl.objectives import ClipPPOLoss
@@ -35,6 +35,14 @@ class AgentScale(nn.Module):
         return loc, self.log_std.exp().expand_as(loc)
 
 
+class StateAndOwnObservation(nn.Module):
+    """Each agent's critic input: the env's global state beside the agent's own observation."""
+
+    def forward(self, observation: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
+        shared = state.unsqueeze(-2).expand(*observation.shape[:-1], state.shape[-1])
+        return torch.cat([shared, observation], dim=-1)
+
+
 class MultiAgentPPOLearner(PPOLearner):
     reward_key = ("next", GROUP, "reward")
 
@@ -50,9 +58,9 @@ class MultiAgentPPOLearner(PPOLearner):
         spec = source.group_action_spec()
         obs_key = (GROUP, "observation")
 
-        def net(outputs: int, centralised: bool = False) -> MultiAgentMLP:
+        def net(outputs: int, centralised: bool = False, inputs: int = n_obs) -> MultiAgentMLP:
             return MultiAgentMLP(
-                n_agent_inputs=n_obs,
+                n_agent_inputs=inputs,
                 n_agent_outputs=outputs,
                 n_agents=n,
                 centralized=centralised,
@@ -90,8 +98,20 @@ class MultiAgentPPOLearner(PPOLearner):
                 return_log_prob=True,
                 log_prob_key=(GROUP, "action_log_prob"),
             )
-        critic = TensorDictModule(net(1, cfg.centralised_critic), [obs_key], [(GROUP, "state_value")])
         probe = TensorDict({obs_key: torch.zeros(n, *source.observation_shape)}, [])
+        if cfg.critic_state:
+            if source.state_shape is None:
+                raise ValueError(
+                    f"algo.critic_state=true: the critic needs the env's state(); env={source.name} has none"
+                )
+            critic_input = TensorDictModule(StateAndOwnObservation(), [obs_key, "state"], [(GROUP, "critic_input")])
+            state_net = net(1, cfg.centralised_critic, source.state_shape[-1] + n_obs)
+            critic = TensorDictSequential(
+                critic_input, TensorDictModule(state_net, [(GROUP, "critic_input")], [(GROUP, "state_value")])
+            )
+            probe["state"] = torch.zeros(source.state_shape)
+        else:
+            critic = TensorDictModule(net(1, cfg.centralised_critic), [obs_key], [(GROUP, "state_value")])
         actor(probe)
         critic(probe)
         return actor, critic

@@ -31,7 +31,10 @@ def test_ring_sweep_times_env_and_bare_loop_at_each_count_with_the_density_kept(
     assert (tmp_path / "scaling.png").stat().st_size > 10_000 and "| bare libsumo loop | 44 |" in result.stdout
 
 
-def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path):
+def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, monkeypatch):
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))  # where SB3's default logger would leave a folder per run
     args = [
         "algos=[ppo]",
         "workers=[1]",
@@ -47,3 +50,4 @@ def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path):
     assert ppo["env_frames_per_s"] > 0 and ppo["cells"]["1 worker"] > 0
     assert timed["sb3_ppo"]["n_steps"] == 200 and timed["sb3_ppo"]["frames_per_s"] > 0
     assert "tmarl PPO / SB3: 1 worker" in result.stdout
+    assert not list(scratch.glob("SB3-*")), "the benchmark leaves nothing in the temp folder"

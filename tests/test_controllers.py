@@ -8,6 +8,7 @@ from controllers import (
     IDMParams,
     PerAgent,
     PISaturation,
+    RandomAccel,
     equilibrium_speed,
     idm_accel,
 )
@@ -70,6 +71,16 @@ def test_per_agent_keeps_one_policy_per_agent():
     out = policy.act(obs, {"av_0": info(3.0, 3.0, 20.0), "av_1": info(1.0, 1.0, 20.0)})
     assert set(out) == {"av_0", "av_1"}
     assert policy._policies["av_0"] is not policy._policies["av_1"]
+
+
+def test_random_accel_spreads_over_the_action_range_and_replays_after_reset():
+    policy = RandomAccel(max_accel=0.5, seed=3)
+    first = np.concatenate([policy.act(None, {}) for _ in range(2000)])
+    assert first.min() >= -0.5 and first.max() <= 0.5
+    assert first.min() < -0.45 and first.max() > 0.45 and abs(first.mean()) < 0.03
+    policy.reset()
+    assert np.array_equal(np.concatenate([policy.act(None, {}) for _ in range(2000)]), first)
+    assert not np.array_equal(RandomAccel(0.5, seed=4).act(None, {}), first[:1])
 
 
 def test_failsafe_never_lets_av_hit_a_leader_braking_at_full_decel():

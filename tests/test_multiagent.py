@@ -221,6 +221,27 @@ def test_value_decomposition_options_train():
     assert learner.reward_sum / learner.reward_count > 0.8  # the sum over 2 agents: about 1 by chance (mean: 0.5)
 
 
+class StatelessSignals(Signals):
+    state = ParallelEnv.state  # the base class's: this env has no global state
+
+
+@pytest.mark.parametrize("algo", ["shared_ppo", "independent_ppo"])
+def test_the_state_critic_reads_the_global_state_and_trains(algo):
+    cfg = MultiAgentPPOConfig(name=algo, critic_state=True, **PPO)
+    learner = make_learner(tasks.env_source(ring_multi(algo)), cfg, CollectorConfig(), seed=0)
+    obs = torch.rand(3, 3).expand(2, 3, 3).clone()
+    td = TensorDict({(GROUP, "observation"): obs, "state": torch.rand(2, 44)}, [2])
+    learner.critic(td)
+    values = td[GROUP, "state_value"]
+    assert values.shape == (2, 3, 1)
+    assert not torch.allclose(values[0], values[1]), "same observations, different states: different values"
+    learner.train(200)
+    assert learner.updates_done > 0
+    with pytest.raises(ValueError, match="critic_state=true: the critic needs the env's state"):
+        stateless = EnvSource.probe(lambda: pettingzoo_env(StatelessSignals()), "stateless")
+        make_learner(stateless, cfg, CollectorConfig(), seed=0)
+
+
 def test_agents_with_different_spaces_are_refused():
     env = Signals()
     env.action_space = lambda agent: spaces.Discrete(3 if agent == "robot_1" else 2)

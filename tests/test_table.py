@@ -8,7 +8,7 @@ SHORT = [
     "study.protocol.override_s=20",
     "study.protocol.control_s=10",
     "study.protocol.window_s=5",
-    "study.eval_seeds=[0]",
+    "study.eval_seeds=[100]",
 ]
 KEEP = ("equilibrium", "idm", "constant_creep", "untrained_ppo_0", "vdn")
 DROP = [
@@ -21,6 +21,8 @@ DROP = [
         "untrained_ppo_2",
         "constant_creep_3",
         "constant_full_3",
+        "random",
+        "random_3",
         "untrained_shared_ppo_3",
         "ppo",
         "shared_ppo",
@@ -46,7 +48,8 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "results.csv")))
     assert [r["row"] for r in rows] == list(KEEP)
     assert rows[4]["seeds"] == "2" and rows[4]["over"] == "training seeds" and rows[4]["seed_value"] == "5.8"
-    assert float(rows[0]["velocity_mean"]) == pytest.approx(4.816, abs=1e-3)  # the analytic equilibrium at 260 m
+    equilibrium = float(rows[0]["saturated_velocity_mean"])
+    assert equilibrium == pytest.approx(4.816, abs=1e-3)  # the analytic equilibrium at 260 m
     text = (tmp_path / "results.md").read_text()
     assert "| VDN (120k frames (seed: 1M)" in text and "| constant +0.05 m/s^2 | ring |" in text
     assert (tmp_path / "saturated_velocity.png").stat().st_size > 5_000
@@ -68,7 +71,20 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
         (["study.rows.idm.kind=magic"], "error: study.rows.idm.kind: must be one of equilibrium, controller, learner"),
         (["study.checkpoint=first"], "error: study.checkpoint: must be one of best, last"),
         (["study.train_seeds=[]"], "error: study.train_seeds: needs seeds >= 0"),
+        (["study.eval_seeds=[2,100]"], "error: study.eval_seeds: must be disjoint from study.train_seeds"),
     ],
 )
 def test_bad_table_config_gets_one_line(assert_refused_in_one_line, overrides, start, tmp_path):
     assert_refused_in_one_line("experiments.table", overrides, start, tmp_path / "run")
+
+
+def test_each_cell_is_the_mean_and_the_half_width_of_its_95_percent_interval():
+    from experiments.studies.ring_table import cell, summarise
+
+    runs = [{"return": 1.0, "saturated_velocity": 4.0}, {"return": 2.0}, {"return": 3.0}]
+    row = summarise(runs)
+    assert row["return_mean"] == pytest.approx(2.0)
+    assert row["return_ci95"] == pytest.approx(4.3027 / 3**0.5, rel=1e-4)  # t(0.975, 2) * s / sqrt(n), s = 1
+    assert cell(row, "return", ".1f") == "2.0 ± 2.5"
+    assert cell(row, "saturated_velocity", ".3f") == "4.000"  # one value: no interval
+    assert cell(row, "fuel_l_per_100km", ".2f") == "—"  # no values

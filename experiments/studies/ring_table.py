@@ -5,11 +5,14 @@
     python -m experiments.table hydra.run.dir=DIR   # rerun into DIR: finished training runs are reused
 
 Rows: the analytic equilibrium speed; IDM only, FollowerStopper and PI with saturation on the
-1-AV ring (deterministic controllers: mean +- std over the evaluation seeds); PPO with one AV
+1-AV ring (deterministic controllers: over the evaluation seeds); the trivial rows (constant
+accelerations, untrained networks); PPO with one AV
 on env=ring; distributed PPO, fully independent PPO, VDN and QMIX with 3 AVs on env=ring_multi.
 Each learned row trains once per training seed (`python -m experiments.train`, in its own
-process, both cores through 2 collector workers), evaluates the chosen checkpoint on the
-evaluation seeds, and reports mean +- std over the training seeds.
+process, both cores through 2 collector workers), evaluates ``last.pt`` (and ``best.pt`` beside
+it) on the evaluation seeds, and reports each metric's mean and 95% interval over the training
+seeds. Evaluation seeds are disjoint from the training seeds and from the selection seeds
+``best.pt`` is chosen on.
 
 Its parameters are ``study.*`` (conf/study/ring.yaml). Writes DIR/results.md, DIR/results.csv,
 DIR/results.json, DIR/saturated_velocity.png (bars),
@@ -33,6 +36,7 @@ from controllers.errors import ConfigError
 from experiments import configs, learned, subprocess_train
 from experiments.plots import plt
 from experiments.schema import ProtocolSchema, typed
+from experiments.stats import mean_ci
 from experiments.tasks.ring import RingTask
 from experiments.tasks.ring_protocol import mean_metrics
 from marl import LEARNERS
@@ -56,8 +60,8 @@ class RingTableSchema:
     profile: str = "full"
     rows: dict[str, TableRowSchema] = field(default_factory=dict)
     train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
-    eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
-    checkpoint: str = "best"  # best: best evaluation return during training (seeds 1000+); or last
+    eval_seeds: list[int] = field(default_factory=lambda: [100, 101, 102, 103, 104])
+    checkpoint: str = "last"  # last: the policy training ends with; best: best return on the selection seeds (1000+)
     train_overrides: list[str] = field(default_factory=list)  # applied to every training run
     env_overrides: list[str] = field(default_factory=lambda: ["env.failsafe=seed"])  # every row's env
     parallel: int = 1  # training runs at once (Hydra's joblib launcher); each uses collector.workers cores
@@ -84,6 +88,8 @@ def check(table: DictConfig) -> None:
     cfg = typed(table.study, RingTableSchema, "study")
     configs.seeds(cfg.train_seeds, "study.train_seeds")
     configs.seeds(cfg.eval_seeds, "study.eval_seeds")
+    if shared := sorted(set(cfg.eval_seeds) & set(cfg.train_seeds)):
+        raise ConfigError("study.eval_seeds", f"must be disjoint from study.train_seeds (both have {shared})")
     if cfg.parallel < 1:
         raise ConfigError("study.parallel", f"must be >= 1 (got {cfg.parallel})")
     if cfg.checkpoint not in CHECKPOINTS:
@@ -111,10 +117,6 @@ def check(table: DictConfig) -> None:
                 node = compose("evaluate", overrides=[f"controller={row.name}", *row.overrides]).controller
                 configs.controller_config(node, task, env, key=f"{key}.name")
     configs.protocol_config(OmegaConf.structured(cfg.protocol), key="study.protocol")
-
-
-def summarise(values: list[float]) -> tuple[float, float]:
-    return float(np.mean(values)), float(np.std(values))
 
 
 class Table:
@@ -169,18 +171,22 @@ class Table:
     def learner(self, name: str, row: Any) -> list[dict[str, Any]]:
         runs = []
         folder = self.train(name, row)
+        other = next(c for c in CHECKPOINTS if c != self.cfg.checkpoint)
+        task, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
         for k, seed in enumerate(self.cfg.train_seeds):
-            checkpoint = folder / f"seed{seed}" / "checkpoints" / f"{self.cfg.checkpoint}.pt"
-            task, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
-            payload = learned.load_checkpoint(str(checkpoint), task.identity(env_cfg))
-            policy, _ = learned.policy_from_checkpoint(payload, task.env_source(env_cfg))
-            per_eval = self.evaluate(task, env_cfg, policy, name, plot=k == 0)
-            metrics = mean_metrics(per_eval)
-            last = json.loads((checkpoint.parent.parent / "metrics.json").read_text())
-            runs.append(dict(metrics, seed=seed, last_saturated_velocity=last["saturated_velocity"]))
+            scored = {}
+            for which in (self.cfg.checkpoint, other):
+                checkpoint = folder / f"seed{seed}" / "checkpoints" / f"{which}.pt"
+                payload = learned.load_checkpoint(str(checkpoint), task.identity(env_cfg))
+                policy, _ = learned.policy_from_checkpoint(payload, task.env_source(env_cfg))
+                plot = k == 0 and which == self.cfg.checkpoint
+                scored[which] = mean_metrics(self.evaluate(task, env_cfg, policy, name, plot=plot))
+            metrics = scored[self.cfg.checkpoint]
+            runs.append(dict(metrics, seed=seed, other_saturated_velocity=scored[other]["saturated_velocity"]))
             self.log(
-                f"{name} seed {seed}: saturated velocity {metrics['saturated_velocity']:.3f}, "
-                f"speed std {metrics['speed_std']:.3f}, collisions {metrics['collisions']}"
+                f"{name} seed {seed}: {self.cfg.checkpoint}.pt saturated velocity {metrics['saturated_velocity']:.3f}, "
+                f"speed std {metrics['speed_std']:.3f}, return {metrics['return']:.0f}, collisions "
+                f"{metrics['collisions']}; {other}.pt {scored[other]['saturated_velocity']:.3f}"
             )
         return runs
 
@@ -191,19 +197,8 @@ class Table:
             runs, over = self.controller(name, row), "evaluation seeds"
             if row.kind == "equilibrium":
                 runs = [{"saturated_velocity": r["equilibrium_speed"], "speed_std": 0.0, "collisions": 0} for r in runs]
-        velocity = summarise([r["saturated_velocity"] for r in runs])
-        last = [r["last_saturated_velocity"] for r in runs if "last_saturated_velocity" in r]
-        std = summarise([r["speed_std"] for r in runs])
-        return {
-            "row": name,
-            "label": f"{row.label} ({row.note})" if row.note else row.label,
-            "env": row.env,
-            "velocity_mean": velocity[0],
-            "velocity_std": velocity[1],
-            "speed_std_mean": std[0],
-            "speed_std_std": std[1],
-            "last_velocity_mean": summarise(last)[0] if last else None,
-            "last_velocity_std": summarise(last)[1] if last else None,
+        label = f"{row.label} ({row.note})" if row.note else row.label
+        return {"row": name, "label": label, "env": row.env, **summarise(runs)} | {
             "collisions": int(sum(r.get("collisions", 0) for r in runs)),
             "seeds": len(runs),
             "over": over,
@@ -212,32 +207,62 @@ class Table:
         }
 
 
+# (metric, column title, format): each cell is the mean and its 95% interval over the row's seeds
+COLUMNS = (
+    ("return", "control-phase return", ".0f"),
+    ("saturated_velocity", "saturated velocity", ".3f"),
+    ("speed_std", "speed std", ".3f"),
+    ("fuel_l_per_100km", "fuel L/100 km", ".2f"),
+    ("av_min_time_headway_control", "AV min time headway s", ".2f"),
+)
+OTHER_VELOCITY = ("other_saturated_velocity", "saturated velocity", ".3f")
+
+
+def summarise(runs: list[dict[str, Any]]) -> dict[str, float | None]:
+    """Each column's mean over the runs and the half-width of its 95% Student-t interval (None: no interval)."""
+    out: dict[str, float | None] = {}
+    for key, _, _ in COLUMNS + (OTHER_VELOCITY,):
+        ci = mean_ci([r[key] for r in runs if r.get(key) is not None])
+        out[f"{key}_mean"] = None if ci.n == 0 else ci.value
+        out[f"{key}_ci95"] = None if ci.n < 2 else ci.half_width
+    return out
+
+
+def cell(row: dict[str, Any], key: str, spec: str) -> str:
+    mean, half = row[f"{key}_mean"], row[f"{key}_ci95"]
+    if mean is None:
+        return "—"
+    return f"{mean:{spec}}" if half is None else f"{mean:{spec}} ± {half:{spec}}"
+
+
 def markdown(rows: list[dict[str, Any]], cfg: Any) -> str:
+    other = next(c for c in CHECKPOINTS if c != cfg.checkpoint)
+    titles = [title for _, title, _ in COLUMNS]
     lines = [
-        f"Saturated velocity and speed std (m/s) on the ring protocol ({cfg.protocol.override_s:g} s IDM, then "
-        f"{cfg.protocol.control_s:g} s of control, last {cfg.protocol.window_s:g} s measured); profile "
-        f"`{cfg.profile}`, checkpoint `{cfg.checkpoint}` (the last column: `last.pt`), evaluation seeds "
-        f"{list(cfg.eval_seeds)}; every row's env: {' '.join(cfg.env_overrides) or 'the defaults'}.",
+        f"The ring protocol ({cfg.protocol.override_s:g} s IDM, then {cfg.protocol.control_s:g} s of control, the "
+        f"last {cfg.protocol.window_s:g} s measured; return and time headway over the controlled phase); profile "
+        f"`{cfg.profile}`; learned rows score `{cfg.checkpoint}.pt` (the last column: `{other}.pt`); evaluation "
+        f"seeds {list(cfg.eval_seeds)}, training seeds {list(cfg.train_seeds)}; every row's env: "
+        f"{' '.join(cfg.env_overrides) or 'the defaults'}. Each cell: the mean ± the half-width of its 95% "
+        "Student-t interval, over the seeds the row names.",
         "",
-        "| row | env | saturated velocity | speed std | seed's Table 4.10 | collisions | over | last.pt velocity |",
-        "|---|---|---|---|---|---|---|---|",
+        f"| row | env | {' | '.join(titles)} | seed's Table 4.10 | collisions | seeds | {other}.pt velocity |",
+        "|---|---|" + "---|" * len(titles) + "---|---|---|---|",
     ]
     for r in rows:
         seed_value = "—" if r["seed_value"] is None else f"{r['seed_value']:.2f}"
-        last = (
-            "—" if r["last_velocity_mean"] is None else f"{r['last_velocity_mean']:.3f} ± {r['last_velocity_std']:.3f}"
-        )
+        cells = " | ".join(cell(r, key, spec) for key, _, spec in COLUMNS)
         lines.append(
-            f"| {r['label']} | {r['env']} | {r['velocity_mean']:.3f} ± {r['velocity_std']:.3f} | "
-            f"{r['speed_std_mean']:.3f} ± {r['speed_std_std']:.3f} | {seed_value} | {r['collisions']} | "
-            f"{r['seeds']} {r['over']} | {last} |"
+            f"| {r['label']} | {r['env']} | {cells} | {seed_value} | {r['collisions']} | {r['seeds']} {r['over']} | "
+            f"{cell(r, *OTHER_VELOCITY[::2])} |"
         )
     return "\n".join(lines) + "\n"
 
 
 def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
-    columns = ["row", "label", "env", "velocity_mean", "velocity_std", "speed_std_mean", "speed_std_std"]
-    columns += ["seed_value", "collisions", "seeds", "over", "last_velocity_mean", "last_velocity_std"]
+    columns = ["row", "label", "env"]
+    columns += [f"{key}_{part}" for key, _, _ in COLUMNS + (OTHER_VELOCITY,) for part in ("mean", "ci95")]
+    columns += ["seed_value", "collisions", "seeds", "over"]
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
         writer.writeheader()
@@ -257,8 +282,8 @@ def run(table_cfg: DictConfig, folder: Path) -> None:
         result = table.row(name, row)
         rows.append(result)
         table.log(
-            f"row {row.label}: {result['velocity_mean']:.3f} ± {result['velocity_std']:.3f} m/s, "
-            f"std {result['speed_std_mean']:.3f}"
+            f"row {row.label}: saturated velocity {cell(result, 'saturated_velocity', '.3f')} m/s, "
+            f"speed std {cell(result, 'speed_std', '.3f')}, return {cell(result, 'return', '.0f')}"
         )
     text = markdown(rows, cfg)
     print(text)
@@ -271,11 +296,12 @@ def run(table_cfg: DictConfig, folder: Path) -> None:
 
 
 def table_bars(rows: list[dict[str, Any]], path: Path, title: str = "") -> None:
-    """Saturated velocity per row, mean +- std, with the seed's own number as a marker where it has one."""
+    """Saturated velocity per row with its 95% interval, and the seed's own number as a marker where it has one."""
     labels = [r["label"] for r in rows]
     x = np.arange(len(rows))
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(rows)), 4.5), dpi=120)
-    ax.bar(x, [r["velocity_mean"] for r in rows], yerr=[r["velocity_std"] for r in rows], capsize=4, color="tab:blue")
+    errors = [r["saturated_velocity_ci95"] or 0.0 for r in rows]
+    ax.bar(x, [r["saturated_velocity_mean"] for r in rows], yerr=errors, capsize=4, color="tab:blue")
     seeded = [(k, r["seed_value"]) for k, r in enumerate(rows) if r["seed_value"] is not None]
     if seeded:
         ax.scatter(*zip(*seeded), marker="D", color="tab:red", zorder=3, label="seed's Table 4.10")

@@ -78,9 +78,17 @@ class Task:
         refuse_non_finite(cfg, "env")
         try:
             self.check(cfg)
+            self.check_learner_only(cfg)
         except ConfigError as error:
             raise error.under("env") from None
         return cfg
+
+    def check_learner_only(self, cfg: Any) -> None:
+        """Refuse a value that only the learners' envs take (``learner_env_overrides``): whatever reads an
+        env a user configures, a controller or the scoring, may read what that value leaves out."""
+        for key, value in self.learner_env_overrides.items():
+            if getattr(cfg, key) == value:
+                raise ConfigError(key, f"{value!r} is for the envs learners train on only (training sets it)")
 
     def check(self, cfg: Any) -> None:
         """Range checks beyond the schema's types; raise ConfigError with keys relative to ``env``."""

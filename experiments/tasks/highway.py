@@ -131,8 +131,6 @@ class HighwayTask(Task):
 
 def check_highway(cfg: HighwayEnvSchema) -> None:
     highway.validate(cfg)
-    if not cfg.step_info:
-        raise ConfigError("step_info", "must stay true here: controllers and scoring read the info (training sets it)")
 
 
 TASK = register(HighwayTask())

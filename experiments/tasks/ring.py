@@ -24,6 +24,7 @@ from controllers import (
     PISaturation,
     PISaturationParams,
     Policy,
+    RandomAccel,
 )
 from controllers.errors import ConfigError
 from experiments.tasks import register
@@ -64,6 +65,14 @@ class ConstantAccelSchema:
 
     name: str = "constant_accel"
     accel: float = 0.0  # m/s^2, within [-env.max_accel, env.max_accel]
+
+
+@dataclass
+class RandomAccelSchema:
+    """The AV commands an acceleration uniform in [-env.max_accel, env.max_accel] at every step."""
+
+    name: str = "random_accel"
+    seed: int = 0  # the draws restart from it every episode
 
 
 def env_idm_params(env: RingConfig) -> IDMParams:
@@ -108,6 +117,9 @@ RING_CONTROLLERS = {
     "pi_saturation": ControllerSpec(PISaturationSchema, pi_saturation, check=needs_continuous),
     "constant_accel": ControllerSpec(
         ConstantAccelSchema, lambda cfg, env: ConstantAccel(cfg.accel), check=constant_accel_check
+    ),
+    "random_accel": ControllerSpec(
+        RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=needs_continuous
     ),
 }
 
@@ -241,8 +253,6 @@ class RingTask(Task):
 
 def check_ring(cfg: RingEnvSchema) -> None:
     validate(cfg)
-    if not cfg.step_info:
-        raise ConfigError("step_info", "must stay true here: controllers and scoring read the info (training sets it)")
 
 
 TASK = register(RingTask())

@@ -14,3 +14,4 @@ frames_per_batch: 2048
 epochs: 10
 minibatch_size: 64
 centralised_critic: false
+critic_state: false  # the critic also sees the env's global state (needs an env with one)

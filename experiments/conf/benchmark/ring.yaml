@@ -32,6 +32,9 @@ rows:
   constant:
     label: best constant acceleration
     kind: constant
+  random:
+    label: random acceleration, uniform in [-1, 1] m/s^2
+    name: random_accel
   untrained_ppo:
     label: PPO, untrained
     kind: untrained
@@ -60,6 +63,10 @@ rows:
   constant_3:
     label: 3 AVs, best constant acceleration
     kind: constant
+    env: ring_multi
+  random_3:
+    label: 3 AVs, random acceleration, uniform in [-1, 1] m/s^2
+    name: random_accel
     env: ring_multi
   untrained_shared_ppo_3:
     label: 3 AVs, shared PPO, untrained

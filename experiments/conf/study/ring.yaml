@@ -4,8 +4,8 @@
 module: experiments.studies.ring_table
 profile: full
 train_seeds: [0, 1, 2]
-eval_seeds: [0, 1, 2]
-checkpoint: best     # best: best evaluation return during training (seeds 1000+); or last
+eval_seeds: [100, 101, 102, 103, 104]  # disjoint from training (train_seeds) and checkpoint selection (1000, 1001)
+checkpoint: last     # last: the policy training ends with (best.pt beside it); best: best return on the selection seeds (1000, 1001)
 train_overrides: []  # applied to every training run
 env_overrides: ["env.failsafe=seed"]  # every row's env: the seed's fail-safe, for a table beside the seed's
 parallel: 1          # training runs at once (Hydra's joblib launcher); each uses 2 collector workers
@@ -32,6 +32,7 @@ rows:
     kind: controller
     name: pi_saturation
     overrides: [controller.safe_gap_min=1.0]
+    seed_value: 4.85
   # the trivial rows: a constant acceleration, an untrained network (3 initialisations)
   constant_creep:
     label: constant +0.05 m/s^2
@@ -43,6 +44,10 @@ rows:
     kind: controller
     name: constant_accel
     overrides: [controller.accel=1.0]
+  random:
+    label: random acceleration, uniform in [-1, 1] m/s^2
+    kind: controller
+    name: random_accel
   untrained_ppo_0:
     label: PPO, untrained (init 0)
     kind: controller
@@ -70,13 +75,17 @@ rows:
     name: constant_accel
     env: ring_multi
     overrides: [controller.accel=1.0]
+  random_3:
+    label: 3 AVs, random acceleration, uniform in [-1, 1] m/s^2
+    kind: controller
+    name: random_accel
+    env: ring_multi
   untrained_shared_ppo_3:
     label: 3 AVs, shared PPO, untrained (init 0)
     kind: controller
     name: untrained
     env: ring_multi
     overrides: [controller.algo=shared_ppo, controller.init_seed=0]
-    seed_value: 4.85
   ppo:
     label: PPO, single agent
     name: ppo
