@@ -97,6 +97,12 @@ def constant_accel_check(controller: Any, env: RingConfig, key: str) -> None:
         )
 
 
+def random_accel_check(controller: Any, env: RingConfig, key: str) -> None:
+    needs_continuous(controller, env, key)
+    if controller.seed < 0:
+        raise ConfigError(f"{key}.seed", f"must be >= 0 (got {controller.seed})")
+
+
 def idm(cfg: Any, env: RingConfig) -> Policy:
     return IDMController(env_idm_params(env), env.max_accel)
 
@@ -119,7 +125,7 @@ RING_CONTROLLERS = {
         ConstantAccelSchema, lambda cfg, env: ConstantAccel(cfg.accel), check=constant_accel_check
     ),
     "random_accel": ControllerSpec(
-        RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=needs_continuous
+        RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=random_accel_check
     ),
 }
 
