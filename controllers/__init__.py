@@ -1,7 +1,7 @@
 """Model-based policies, pure numpy: IDM, FollowerStopper and PI with saturation; a rule-based highway driver;
 a constant and a random acceleration (the trivial baselines)."""
 
-from controllers.constant import ConstantAccel
+from controllers.constant import ConstantAccel, ConstantSpeed
 from controllers.follower_stopper import FollowerStopper, FollowerStopperParams
 from controllers.highway_rules import HighwayRules, HighwayRulesParams
 from controllers.idm import IDMController, IDMParams, equilibrium_speed, idm_accel
@@ -11,6 +11,7 @@ from controllers.random_accel import RandomAccel
 
 __all__ = [
     "ConstantAccel",
+    "ConstantSpeed",
     "FollowerStopper",
     "FollowerStopperParams",
     "HighwayRules",

@@ -1,4 +1,4 @@
-"""The trivial baseline every traffic table carries: the same acceleration at every step."""
+"""The trivial baseline every traffic table carries: the same action at every step."""
 
 from __future__ import annotations
 
@@ -18,3 +18,11 @@ class ConstantAccel:
 
     def reset(self) -> None:
         pass
+
+
+class ConstantSpeed(ConstantAccel):
+    """Commands the speed ``speed`` m/s whatever it sees, in an env whose action is a speed command
+    (the ring's ``action=speed``: the env tracks it, and its fail-safe still applies)."""
+
+    def __init__(self, speed: float) -> None:
+        super().__init__(speed)

@@ -17,6 +17,7 @@ import gymnasium as gym
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.monitor import Monitor
 
 import sumo_nets  # noqa: F401  (registers tmarl/Ring-v0)
@@ -36,6 +37,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         callback = EvalCallback(evaluation, eval_freq=args.eval_every, n_eval_episodes=1, log_path=folder, verbose=0)
         model = PPO("MlpPolicy", train, n_steps=args.n_steps, batch_size=min(256, args.n_steps), seed=0, verbose=0)
+        model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's default logger leaves a /tmp/SB3-* folder
         model.learn(total_timesteps=args.timesteps, callback=callback)
     print(f"trained {model.num_timesteps} steps; last evaluation return {callback.last_mean_reward:.1f}")
     train.close()

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
 
 import sumo_nets  # noqa: F401  (registers the ids)
 
@@ -58,6 +59,7 @@ def test_a_train_env_and_an_eval_env_in_one_process(env_id):
     train, evaluation = gym.make(env_id, **SHORT[env_id]), gym.make(env_id, **SHORT[env_id])
     try:
         model = PPO("MlpPolicy", train, n_steps=64, batch_size=32, n_epochs=1, seed=0)
+        model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's default logger leaves a /tmp/SB3-* folder
         model.learn(total_timesteps=64)
         obs, _ = evaluation.reset(seed=0)
         action, _ = model.predict(obs, deterministic=True)

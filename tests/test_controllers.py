@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from controllers import (
+    ConstantSpeed,
     FollowerStopper,
     FollowerStopperParams,
     IDMController,
@@ -110,3 +111,9 @@ def test_time_headway_failsafe_keeps_s0_plus_t_v_behind_a_leader_braking_up_to_d
             v = v + a * dt
             gap += (v_l - v) * dt
             assert gap >= s0 + headway * v - 1e-6
+
+
+def test_constant_speed_commands_the_same_speed_whatever_it_sees():
+    c = ConstantSpeed(4.5)
+    for seen in (info(0.0, 5.0, 50.0), info(8.0, 0.0, 3.0)):
+        np.testing.assert_array_equal(c.act(None, seen), np.array([4.5], np.float32))

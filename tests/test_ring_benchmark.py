@@ -84,6 +84,13 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
             "error: controller.algo",
         ),
         ("experiments.evaluate", ["env=ring", "controller=idm", "env.failsafe=maybe"], "error: env.failsafe"),
+        ("experiments.evaluate", ["env=ring", "controller=constant_speed"], "error: env.action"),
+        (
+            "experiments.evaluate",
+            ["env=ring", "env.action=speed", "controller=constant_speed", "controller.speed=20"],
+            "error: controller.speed",
+        ),
+        ("experiments.evaluate", ["env=ring", "env.action=speed", "controller=pi_saturation"], "error: env.action"),
         ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
         ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
         ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),

@@ -83,6 +83,22 @@ def test_continuous_action_out_of_range_is_refused(env, action):
         env.step(action)
 
 
+def test_a_speed_command_is_tracked_within_max_accel_and_out_of_range_is_refused():
+    env = RingEnv(action="speed", warmup_s=20.0, horizon_s=40.0)
+    try:
+        assert env.action_space == gym.spaces.Box(0.0, 15.0, (1,), np.float32)
+        obs, _ = env.reset(seed=0)
+        for _ in range(100):  # 10 s of a 3 m/s command: a speed the ring can carry behind its leader
+            obs, *_, info = env.step(np.array([3.0], np.float32))
+            assert info["accel"] <= 1.0 + 1e-9  # the fail-safe may brake harder than max_accel
+        assert info["speed"] == pytest.approx(3.0, abs=1e-3)
+        for bad in (np.array([-0.5], np.float32), np.array([15.5], np.float32), np.array([np.nan])):
+            with pytest.raises(ValueError, match=r"action: speed command must be one number in \[0, 15.0\] m/s"):
+                env.step(bad)
+    finally:
+        env.close()
+
+
 def test_discrete_actions_are_minus_and_plus_max_accel():
     env = RingEnv(action="discrete", **SHORT)
     try:
@@ -214,6 +230,52 @@ def test_observe_density_tells_the_policy_the_rings_mean_gap():
         assert len(seen) > 1
     finally:
         env.close()
+
+
+def test_observe_speed_average_remembers_the_avs_own_past_speeds():
+    env = RingEnv(observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=40.0)
+    try:
+        obs, _ = env.reset(seed=1)
+        assert obs.shape == (4,) and obs[3] == obs[0]  # the memory starts at the speed control starts at
+        speeds, averages = [obs[0]], [obs[3]]
+        for _ in range(150):  # brake for 15 s: the average trails the speed down
+            obs, *_ = env.step(np.array([-1.0], np.float32))
+            speeds.append(obs[0])
+            averages.append(obs[3])
+            assert env.observation_space.contains(obs)
+        assert speeds[-1] < speeds[0] and speeds[-1] < averages[-1] < averages[0]
+        # an exponential average with a 10 s time constant, one SUMO step (0.1 s) at a time
+        expected = speeds[0]
+        for v in speeds[1:]:
+            expected += 0.01 * (v - expected)
+        assert averages[-1] == pytest.approx(expected, abs=1e-5)
+    finally:
+        env.close()
+
+
+def test_failsafe_penalty_charges_the_clipped_part_of_a_command_and_changes_nothing_else():
+    plain, shaped = RingEnv(warmup_s=30.0), RingEnv(warmup_s=30.0, failsafe_penalty=2.0)
+    try:
+        plain.reset(seed=2)
+        shaped.reset(seed=2)
+        clipped = 0
+        for _ in range(200):  # +1 m/s^2 runs the AV into the fail-safe's floor behind its leader
+            obs_a, reward_a, *_, info = plain.step(np.array([1.0], np.float32))
+            obs_b, reward_b, *_ = shaped.step(np.array([1.0], np.float32))
+            np.testing.assert_array_equal(obs_a, obs_b)
+            assert reward_b == pytest.approx(reward_a - 2.0 * abs(1.0 - info["accel"]), abs=1e-9)
+            clipped += info["accel"] < 0.99
+        assert clipped > 20
+    finally:
+        plain.close()
+        shaped.close()
+
+
+def test_a_negative_speed_average_window_or_failsafe_penalty_is_refused_in_one_line():
+    with pytest.raises(ConfigError, match="observe_speed_average_s: must be >= 0 s"):
+        RingEnv(observe_speed_average_s=-1.0)
+    with pytest.raises(ConfigError, match="failsafe_penalty: must be >= 0"):
+        RingEnv(failsafe_penalty=-0.5)
 
 
 def test_without_step_info_the_env_drives_the_same_trajectory_and_returns_empty_infos():

@@ -23,3 +23,53 @@ def test_cartpole_reaches_475(run_cli, algo, tmp_path):
     assert metrics["return"] >= 475, metrics
     # DQN trains CleanRL's 500k frames (466 s on 2 cores in CI); PPO trains in under 300 s
     assert metrics["train_wall_s"] < {"dqn": 600, "ppo": 300}[algo], metrics["train_wall_s"]
+
+
+def test_ring_ppo_learns_past_its_untrained_network_and_random_to_the_best_constant(run_cli, tmp_path):
+    # PPO trained on the benchmark's protocol (length drawn per episode, 75 s warm-up, the safe
+    # fail-safe), scored with the trivial rows on the same evaluation seeds at 260 m. Measured
+    # (docs/results/ring.md, "Why PPO stops at the best constant"): PPO learns what the best
+    # constant does, a creep and a brake, and no more; the "beats the best constant" is open.
+    network = ["env.observe_density=true", "env.action_repeat=5", "algo.init_policy_scale=0.01"]
+    training = [
+        *network,
+        "env.length_range=[220,270]",
+        "env.warmup_s=75",
+        "algo.gamma=0.995",
+        "algo.frames_per_batch=3000",
+        "algo.minibatch_size=500",
+        "algo.init_log_std=-2.0",
+        "algo.anneal_lr=true",
+        "eval_every=60000",
+    ]
+
+    def quoted(overrides):
+        return ",".join(f"'{o}'" for o in overrides)
+
+    rows = (
+        f"{{ppo:{{label:PPO,kind:learner,name:ppo,frames:120000,overrides:[{quoted(training)}]}},"
+        "c:{label:constant,kind:constant},r:{label:random,name:random_accel},"
+        f"u:{{label:untrained,kind:untrained,name:ppo,init_seeds:[0],overrides:[{quoted(network)}]}}}}"
+    )
+    result = run_cli(
+        "experiments.benchmark",
+        "env=ring",
+        "study.lengths=[260]",
+        "study.train_seeds=[0]",
+        "study.constant_accels=[0.05,0.1]",
+        "~study.rows",
+        f"+study.rows={rows}",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert result.returncode == 0, result.stderr
+    rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
+
+    def mean_return(runs):
+        return sum(r["return"] for r in runs) / len(runs)
+
+    learned = mean_return(rows_json["ppo"]["checkpoints"]["last"]["0"]["260.0"])
+    constant = mean_return(rows_json["c"]["per_length"]["260.0"])
+    random = mean_return(rows_json["r"]["per_length"]["260.0"])
+    untrained = mean_return(rows_json["u"]["per_init"]["0"]["260.0"])
+    assert learned > 1.5 * max(random, untrained), (learned, random, untrained)
+    assert learned > 0.98 * constant, (learned, constant)

@@ -362,10 +362,9 @@ def table_lines(results: dict[str, Any], lengths: list[float], metric: str, titl
             overall = f"{np.mean(known_means):{spec}}" if known_means else "—"
             note = f" ({result['note']})" if result["note"] else ""
             chosen = f" [{result['chosen']}]" if "chosen" in result else ""
+            over = result["over"] if n != 1 else result["over"].removesuffix("s")  # "1 training seed"
             lines.append(
-                f"| {result['label']}{suffix}{note}{chosen} | {n} {result['over']} | "
-                + " | ".join(cells)
-                + f" | {overall} |"
+                f"| {result['label']}{suffix}{note}{chosen} | {n} {over} | " + " | ".join(cells) + f" | {overall} |"
             )
     return [*lines, ""]
 

@@ -17,6 +17,7 @@ from pettingzoo import ParallelEnv
 
 from controllers import (
     ConstantAccel,
+    ConstantSpeed,
     FollowerStopper,
     FollowerStopperParams,
     IDMController,
@@ -68,6 +69,14 @@ class ConstantAccelSchema:
 
 
 @dataclass
+class ConstantSpeedSchema:
+    """The AV commands ``speed`` m/s at every step (the trivial baseline of ``env.action=speed``)."""
+
+    name: str = "constant_speed"
+    speed: float = 4.0  # m/s, within [0, env.max_speed_command]
+
+
+@dataclass
 class RandomAccelSchema:
     """The AV commands an acceleration uniform in [-env.max_accel, env.max_accel] at every step."""
 
@@ -97,6 +106,18 @@ def constant_accel_check(controller: Any, env: RingConfig, key: str) -> None:
         )
 
 
+def constant_speed_check(controller: Any, env: RingConfig, key: str) -> None:
+    if env.action != "speed":
+        raise ConfigError(
+            "env.action", f"controller=constant_speed commands speeds: needs env.action=speed (got {env.action})"
+        )
+    if not 0 <= controller.speed <= env.max_speed_command:
+        raise ConfigError(
+            f"{key}.speed",
+            f"must be in [0, env.max_speed_command={env.max_speed_command}] m/s (got {controller.speed})",
+        )
+
+
 def random_accel_check(controller: Any, env: RingConfig, key: str) -> None:
     needs_continuous(controller, env, key)
     if controller.seed < 0:
@@ -123,6 +144,9 @@ RING_CONTROLLERS = {
     "pi_saturation": ControllerSpec(PISaturationSchema, pi_saturation, check=needs_continuous),
     "constant_accel": ControllerSpec(
         ConstantAccelSchema, lambda cfg, env: ConstantAccel(cfg.accel), check=constant_accel_check
+    ),
+    "constant_speed": ControllerSpec(
+        ConstantSpeedSchema, lambda cfg, env: ConstantSpeed(cfg.speed), check=constant_speed_check
     ),
     "random_accel": ControllerSpec(
         RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=random_accel_check
@@ -173,7 +197,15 @@ class RingTask(Task):
         return frozenset({caps.ONE_AGENT, *discrete})
 
     def details(self, cfg: RingEnvSchema) -> dict[str, Any]:
-        keys = ("obs_speed_scale", "obs_gap_scale", "max_accel", "action", "discrete_levels")
+        keys = (
+            "obs_speed_scale",
+            "obs_gap_scale",
+            "max_accel",
+            "action",
+            "discrete_levels",
+            "max_speed_command",
+            "speed_tracking_s",
+        )
         return {k: getattr(cfg, k) for k in keys}
 
     # -- scoring ------------------------------------------------------------------------------

@@ -30,11 +30,21 @@ class RingConfig:
     warmup_s: float = 75.0  # AVs drive as IDM humans; part of reset()
     horizon_s: float = 300.0  # controlled time per episode
     length_range: list[float] | None = None  # [lo, hi]: draw the length per reset, rounded to 1 m
-    action: str = "continuous"  # continuous: [-max_accel, max_accel]; discrete: discrete_levels accelerations
+    # continuous: an acceleration in [-max_accel, max_accel]; discrete: one of discrete_levels
+    # accelerations; speed: a speed command in [0, max_speed_command], which the AV tracks every
+    # SUMO step with (command - speed) / speed_tracking_s, bounded by max_accel (then the fail-safe)
+    action: str = "continuous"
+    max_speed_command: float = 15.0  # m/s, action=speed only
+    speed_tracking_s: float = 1.0  # s, action=speed only
     discrete_levels: int = 2  # evenly spaced in [-max_accel, max_accel]; 2 is the seed's {-max_accel, +max_accel}
     max_accel: float = 1.0  # m/s^2, bound of the AV action
     action_repeat: int = 1  # SUMO steps per decision: the AVs decide every action_repeat * step_length s
     accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
+    # training shaping, 0 = the seed's reward: also subtract this times the AVs' mean
+    # |commanded - applied| acceleration, the fail-safe's intervention. A command the fail-safe
+    # clips changes nothing, so without it a policy at the floor gets no gradient to leave it.
+    # The protocol's return (experiments.tasks.ring_protocol) never includes it.
+    failsafe_penalty: float = 0.0
     step_length: float = 0.1  # s
     # time_headway: the AV can always stop behind its leader and keeps >= human.s0 + av_min_time_headway * v
     # to it; seed: the seed's rule, the stop only (1 m margin); off: none (a crash ends the episode)
@@ -45,6 +55,10 @@ class RingConfig:
     # observation: with length_range the density changes per episode, and the AV's own three
     # features cannot tell a dense ring from a sparse one
     observe_density: bool = False
+    # > 0: add each AV's own speed, averaged exponentially over this many seconds of its
+    # controlled time (scaled as the speeds are). PI with saturation drives on such a memory;
+    # without it a policy sees only the present, and cannot tell a wave's trough from the mean.
+    observe_speed_average_s: float = 0.0
     # build step()'s info dicts; False: empty ones (training's envs, where nothing reads them)
     step_info: bool = True
     measure_fuel: bool = False  # read SUMO's fuel rate (default emission class) per vehicle and step into the state
@@ -55,7 +69,7 @@ class RingConfig:
     human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
 
 
-ACTION_KINDS = ("continuous", "discrete")
+ACTION_KINDS = ("continuous", "discrete", "speed")
 FAILSAFES = ("time_headway", "seed", "off")
 
 
@@ -93,12 +107,19 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("failsafe", f"must be one of {', '.join(FAILSAFES)} (got {cfg.failsafe!r})")
     if not cfg.av_min_time_headway >= 0:
         raise ConfigError("av_min_time_headway", f"must be >= 0 s (got {cfg.av_min_time_headway})")
+    if not cfg.observe_speed_average_s >= 0:
+        raise ConfigError("observe_speed_average_s", f"must be >= 0 s (0: off; got {cfg.observe_speed_average_s})")
+    for key in ("max_speed_command", "speed_tracking_s"):
+        if not getattr(cfg, key) > 0:
+            raise ConfigError(key, f"must be > 0 (got {getattr(cfg, key)})")
     if cfg.action_repeat < 1:
         raise ConfigError("action_repeat", f"must be >= 1 SUMO step (got {cfg.action_repeat})")
     if cfg.discrete_levels < 2:
         raise ConfigError("discrete_levels", f"must be >= 2 (got {cfg.discrete_levels})")
     if cfg.accel_penalty < 0:
         raise ConfigError("accel_penalty", f"must be >= 0 (got {cfg.accel_penalty})")
+    if not cfg.failsafe_penalty >= 0:
+        raise ConfigError("failsafe_penalty", f"must be >= 0 (got {cfg.failsafe_penalty})")
     need = _min_length(cfg)
     lengths = [("length", cfg.length)]
     if cfg.length_range is not None:
