@@ -23,6 +23,3 @@ class ConstantAccel:
 class ConstantSpeed(ConstantAccel):
     """Commands the speed ``speed`` m/s whatever it sees, in an env whose action is a speed command
     (the ring's ``action=speed``: the env tracks it, and its fail-safe still applies)."""
-
-    def __init__(self, speed: float) -> None:
-        super().__init__(speed)

@@ -85,6 +85,7 @@ class RingTask:
             high=np.array([v_hi] * n + [gap_hi] * n, np.float32),
             dtype=np.float32,
         )
+        self.speed_action = cfg.action == "speed"  # read every SUMO step
         if cfg.action == "discrete":
             self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
             self.accel_levels = np.linspace(-cfg.max_accel, cfg.max_accel, cfg.discrete_levels)
@@ -107,7 +108,7 @@ class RingTask:
         decided = np.array([self.decode_action(a) for a in actions])
         total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
-            commanded = self._tracking_accel(decided) if self.cfg.action == "speed" else decided
+            commanded = self._tracking_accel(decided) if self.speed_action else decided
             state = self.sim.step(commanded)
             applied = self.sim.last_av_accel
             self.steps += 1
