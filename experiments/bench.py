@@ -38,6 +38,8 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError("steps", f"steps must be >= 1 and warmup_steps >= 0 (got {cfg.steps}, {cfg.warmup_steps})")
     if cfg.repeats < 1:
         raise ConfigError("repeats", f"must be >= 1 (got {cfg.repeats})")
+    if cfg.vector_rings < 1:
+        raise ConfigError("vector_rings", f"must be >= 1 (got {cfg.vector_rings})")
     if cfg.scaling:
         if not task.scaling_vehicles:
             with_sweep = [name for name, t in tasks.load().items() if t.scaling_vehicles]

@@ -1,7 +1,7 @@
 """Training throughput: frames/s of whole training (collection and updates) per algo and worker count,
 each beside the env's own rate, measured in the same run, and SB3's PPO on the same env.
 
-    python -m experiments.bench_train                      # every algo, 1 and 2 workers (about 3 minutes)
+    python -m experiments.bench_train                      # every algo: 1 worker, 2 workers, 1 worker x 8 envs
     python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # several-agent algos
     python -m experiments.bench_train algos=[ppo] workers=[1,2] seconds=30 sb3=false
     python -m experiments.bench_train algos=[ppo,dqn] 'envs_per_worker=[4,8,16]'   # batched envs per worker
@@ -11,11 +11,13 @@ Each cell trains a fresh learner with its algo's defaults (conf/algo + conf/tune
 then ``algo_overrides`` and ``overrides``) and times ``seconds`` of it, from the end of the first batch
 after the random warm-up frames (the first batch pays for starting the workers). The env's own
 rate is the same env and config stepped with random actions in one process, resets (and their
-warm-up) included: the most a learner could reach in one process. The ``envs_per_worker`` cells,
-for the algos in ``batched_algos``, use one worker that steps that many envs as one batch, each
-env in a process of its own (``collector.envs_per_worker``); their ``frames_per_batch`` is raised
-to ``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
-updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each).
+warm-up) included: what one env gives in one process. The ``envs_per_worker`` cells, for the
+algos in ``batched_algos``, use one worker that steps that many envs as one batch
+(``collector.envs_per_worker``: on the ring, all of them in the worker's one simulation, so such
+a cell can pass the one env's rate); their ``frames_per_batch`` is raised to
+``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
+updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each). SB3's
+PPO runs beside PPO's one-worker cells, on the same envs (the task's vector env for a batch).
 Several-agent algos run on ``multi_agent_env`` (by default the ring with 3 AVs); a frame is one
 env step of all agents.
 """
@@ -79,7 +81,7 @@ def frames_per_second(
         if lr.frames_done < start_after:
             return
         marks.append((time.perf_counter(), lr.frames_done))
-        if len(marks) >= 3 and marks[-1][0] - marks[0][0] >= seconds:
+        if len(marks) >= 2 and marks[-1][0] - marks[0][0] >= seconds:
             raise StopTraining
 
     learner.train(10**12, [clock])
@@ -115,24 +117,36 @@ def env_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> float:
         env.close()
 
 
-def sb3_ppo_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> tuple[float, dict[str, Any]] | None:
+def sb3_ppo_frames_per_second(
+    cfg: DictConfig, seconds: float, seed: int, envs: int = 1
+) -> tuple[float, dict[str, Any]] | None:
     """Stable-Baselines3's PPO on the same env, in one process, with tmarl's PPO batch, epochs,
-    minibatch and network; None without the [sb3] extra."""
+    minibatch and network; ``envs`` > 1: on the task's own vector env of that many envs (None
+    where it has none, or without the [sb3] extra)."""
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.callbacks import BaseCallback
         from stable_baselines3.common.logger import Logger
+
+        from experiments.sb3_vector import SB3VectorEnv
     except ImportError:
         return None
     task, env_cfg = configs.env_config(cfg.env)
     algo = cfg.algo
     settings = {
-        "n_steps": int(algo.frames_per_batch),
+        "envs": envs,
+        "n_steps": -(-int(algo.frames_per_batch) // envs),  # per env: the same batch
         "batch_size": int(algo.minibatch_size),
         "n_epochs": int(algo.epochs),
         "net_arch": list(algo.num_cells),
     }
-    env = task.make_env(env_cfg, **task.learner_env_overrides)
+    if envs == 1:
+        env = task.make_env(env_cfg, **task.learner_env_overrides)
+    else:
+        vector = task.make_vector_env(env_cfg, envs, **task.learner_env_overrides)
+        if vector is None:
+            return None
+        env = SB3VectorEnv(vector)
     marks: list[tuple[float, int]] = []
 
     class Clock(BaseCallback):
@@ -181,22 +195,32 @@ def job(cfg: DictConfig) -> None:
         key = env_key(train_cfg)
         row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
         for workers, envs in layouts(cfg, algo):
+            cell_start = time.perf_counter()
             fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env)
             row["cells"][cell_name(workers, envs)] = fps
-            ratio = fps / env_rates[key]
+            ratio, took = fps / env_rates[key], time.perf_counter() - cell_start
             print(
-                f"  {algo:<16} {cell_name(workers, envs):<20} {fps:8.0f} frames/s  ({ratio:.2f}x the env)", flush=True
+                f"  {algo:<16} {cell_name(workers, envs):<20} {fps:8.0f} frames/s  ({ratio:.2f}x the env; {took:.0f} s)",  # noqa: E501
+                flush=True,
             )
         rows[algo] = row
-    sb3 = None
+    sb3: dict[str, tuple[float, dict[str, Any]]] = {}
     if cfg.sb3 and "ppo" in train_cfgs:
-        sb3 = sb3_ppo_frames_per_second(train_cfgs["ppo"], cfg.seconds, cfg.seed)
-        if sb3 is None:
-            print("  SB3 not installed (pip install -e '.[sb3]'): no SB3 row")
-        else:
-            print(f"  SB3 PPO, one process     {sb3[0]:8.0f} frames/s  {sb3[1]}", flush=True)
+        for workers, envs in layouts(cfg, "ppo"):
+            if workers != 1:
+                continue
+            timed = sb3_ppo_frames_per_second(train_cfgs["ppo"], cfg.seconds, cfg.seed, envs)
+            if timed is None and envs == 1:
+                print("  SB3 not installed (pip install -e '.[sb3]'): no SB3 row")
+                break
+            if timed is not None:
+                sb3[cell_name(1, envs)] = timed
+                print(f"  SB3 PPO, {envs:>2} env(s), one process {timed[0]:8.0f} frames/s  {timed[1]}", flush=True)
     print_table(cfg, rows, sb3)
-    result = {"rows": rows, "sb3_ppo": None if sb3 is None else {"frames_per_s": sb3[0], **sb3[1]}}
+    result = {
+        "rows": rows,
+        "sb3_ppo": {name: {"frames_per_s": fps, **settings} for name, (fps, settings) in sb3.items()},
+    }
     result["wall_s"] = time.perf_counter() - started
     (output_dir() / "bench_train.json").write_text(json.dumps(result, indent=2) + "\n")
     print(f"wall time {result['wall_s']:.0f} s; wrote {output_dir() / 'bench_train.json'}")
@@ -214,7 +238,7 @@ def cell_name(workers: int, envs: int) -> str:
     return name if envs == 1 else f"{name} x {envs} envs"
 
 
-def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: tuple[float, dict] | None) -> None:
+def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: dict[str, tuple[float, dict]]) -> None:
     names = [cell_name(w, k) for w, k in layouts(cfg)]
     first, last = cell_name(cfg.workers[0], 1), cell_name(cfg.workers[-1], 1)
     fastest = "best ÷ env"
@@ -227,11 +251,14 @@ def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: tuple[flo
             f"{cells[first] / env_rate:.2f} | {max(cells.values()) / env_rate:.2f} | {cells[last] / cells[first]:.2f}x"
         )
         print(f"| {algo} | {row['env']} | {env_rate:.0f} | {values} | {ratios} |")
-    if sb3 is not None and "ppo" in rows:
+    if sb3 and "ppo" in rows:
         cells = rows["ppo"]["cells"]
+        same = [name for name in sb3 if name in cells]
         print(
-            f"\nSB3 PPO {sb3[0]:.0f} frames/s in one process; tmarl PPO / SB3: {first} {cells[first] / sb3[0]:.2f}, "
-            + ", ".join(f"{name} {cells[name] / sb3[0]:.2f}" for name in names if name != first and name in cells)
+            "\nSB3 PPO, env and learner in one process: "
+            + ", ".join(f"{settings['envs']} env(s) {fps:.0f}" for fps, settings in sb3.values())
+            + " frames/s. tmarl PPO / SB3 on the same envs (tmarl: the learner's process and one env worker): "
+            + ", ".join(f"{name} {cells[name] / sb3[name][0]:.2f}" for name in same)
         )
 
 

@@ -80,6 +80,7 @@ class BenchSchema:
     seed: int = 0
     record: bool = False  # what an MCAP recording costs an evaluation (for the tasks that time it)
     repeats: int = 3  # runs of each kind, alternating, the fastest compared (env=ring; record=true)
+    vector_rings: int = 8  # env=ring: the rings of the RingVectorEnv timed beside RingEnv
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)  # record=true: the evaluation timed
     # scaling=true: steps/s against vehicle count instead (scaling.png); vehicles: the counts, null: the task's
     scaling: bool = False
@@ -93,10 +94,12 @@ class BenchTrainSchema:
     algos: list[str] = field(default_factory=lambda: ["dqn", "ppo", "shared_ppo", "independent_ppo", "vdn", "qmix"])
     workers: list[int] = field(default_factory=lambda: [1, 2])
     envs_per_worker: list[int] = field(default_factory=lambda: [8])  # cells of 1 worker stepping this many envs
-    batched_algos: list[str] = field(default_factory=lambda: ["ppo"])  # the algos those cells run for
+    batched_algos: list[str] = field(
+        default_factory=lambda: ["dqn", "ppo", "shared_ppo", "independent_ppo", "vdn", "qmix"]
+    )  # the algos those cells run for
     min_frames_per_env: int = 125  # those cells' frames_per_batch: at least this many per env
-    seconds: float = 3.0  # timed wall seconds per cell, after its first batch
-    env_seconds: float = 1.5  # timed wall seconds of each training env by itself
+    seconds: float = 2.0  # timed wall seconds per cell, after its first batch
+    env_seconds: float = 1.0  # timed wall seconds of each training env by itself
     sb3: bool = True  # time SB3's PPO on the same env beside tmarl's (with the [sb3] extra)
     algo_overrides: dict[str, list[str]] = field(default_factory=dict)  # per algo, before ``overrides``
     overrides: list[str] = field(default_factory=list)  # applied to each algo's train config

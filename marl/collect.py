@@ -55,13 +55,23 @@ class WithEpisodeStats:
         return TransformedEnv(self.base_env(), Compose(*transforms))
 
 
-def standard_start_method() -> None:
-    """Workers start by one of Python's own methods. Inside a joblib (loky) worker, such as Hydra's
-    joblib launcher runs a sweep's jobs in, the default is loky's, which cannot hand torch's shared
-    memory to a child; the platform's own default can."""
-    if multiprocessing.get_start_method(allow_none=True) == "loky":
+def standard_start_method(make: Any) -> None:
+    """Workers start by one of Python's own methods.
+
+    Where nothing chose one yet, a fork server that has imported TorchRL and the env factory's
+    module once: each worker is then a fork of it, ready in a fraction of a second, where a
+    spawned worker imports torch and TorchRL afresh (about 4 s per worker on this project's
+    machine, per collector; docs/performance.md). That replaces spawn, which importing TorchRL
+    sets: a fork server is as safe, since it forks before any thread starts. Inside a joblib
+    (loky) worker, such as Hydra's joblib launcher runs a sweep's jobs in, the default is
+    loky's, which cannot hand torch's shared memory to a child; the platform's own default can."""
+    current = multiprocessing.get_start_method(allow_none=True)
+    if current == "loky":
         method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
         multiprocessing.set_start_method(method, force=True)
+    elif current in (None, "spawn") and "forkserver" in multiprocessing.get_all_start_methods():
+        multiprocessing.set_forkserver_preload(["torchrl.collectors", "torchrl.envs", type(make).__module__])
+        multiprocessing.set_start_method("forkserver", force=True)
 
 
 def make_collector(
@@ -94,7 +104,7 @@ def make_collector(
         )
         collector.update_policy_weights_(policy)
     else:
-        standard_start_method()
+        standard_start_method(make)
         collector = MultiSyncCollector(
             makers,
             policy,

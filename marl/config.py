@@ -16,8 +16,9 @@ COLLECTOR_BACKENDS = ("process", "ray")
 @dataclass
 class CollectorConfig:
     workers: int = 1  # env worker processes; libsumo runs one simulation per process
-    # envs each worker steps as one batch, so the policy runs once per batch; each env runs in a
-    # process of its own (Gymnasium's AsyncVectorEnv, or TorchRL's ParallelEnv for several agents)
+    # envs each worker steps as one batch, so the policy runs once per batch: the task's own vector
+    # env where it has one (the ring: every ring in the worker's one simulation), else each env in
+    # a process of its own (Gymnasium's AsyncVectorEnv, or TorchRL's ParallelEnv for several agents)
     envs_per_worker: int = 1
     backend: str = "process"  # process: torchrl MultiSyncCollector; ray: torchrl RayCollector
     ray_address: str | None = None  # None starts a local Ray cluster

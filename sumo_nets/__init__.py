@@ -6,7 +6,8 @@ Importing the package registers the Gymnasium ids:
 - ``tmarl/Highway-v0``: the two-lane highway with one agent (``sumo_nets.highway.HighwayEnv``).
 
 The PettingZoo factories for many agents are ``sumo_nets.ring_multi.parallel_env`` and
-``sumo_nets.highway_multi.parallel_env``.
+``sumo_nets.highway_multi.parallel_env``. ``sumo_nets.ring.RingVectorEnv`` is a Gymnasium
+VectorEnv of several rings in one simulation.
 """
 
 from gymnasium.envs.registration import register, registry

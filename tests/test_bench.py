@@ -10,6 +10,7 @@ import pytest
     [
         (["env=warehouse", "scaling=true"], "error: scaling: env=warehouse has no vehicle-count sweep"),
         (["env=ring", "scaling=true", "vehicles=[0,22]"], "error: vehicles"),
+        (["env=ring", "vector_rings=0"], "error: vector_rings: must be >= 1"),
     ],
 )
 def test_bad_sweeps_are_refused_in_one_line(assert_refused_in_one_line, tmp_path, overrides, start):
@@ -23,7 +24,12 @@ def test_ring_sweep_times_env_and_bare_loop_at_each_count_with_the_density_kept(
     rows = json.loads((tmp_path / "scaling.json").read_text())
     assert {(r["series"], r["vehicles"]) for r in rows} == {
         (series, n)
-        for series in ("RingEnv.step", "RingEnv.step, no info (training)", "bare libsumo loop")
+        for series in (
+            "RingEnv.step",
+            "RingEnv.step, no info (training)",
+            "bare libsumo loop",
+            "RingVectorEnv, rings of 22",  # 1 and 2 rings of 22 in one simulation
+        )
         for n in (22, 44)
     }
     assert {r["vehicles"]: r["length_m"] for r in rows} == {22: 260.0, 44: 520.0}
@@ -47,7 +53,9 @@ def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, m
     assert result.returncode == 0, result.stderr
     timed = json.loads((tmp_path / "bench_train.json").read_text())
     ppo = timed["rows"]["ppo"]
-    assert ppo["env_frames_per_s"] > 0 and ppo["cells"]["1 worker"] > 0
-    assert timed["sb3_ppo"]["n_steps"] == 200 and timed["sb3_ppo"]["frames_per_s"] > 0
-    assert "tmarl PPO / SB3: 1 worker" in result.stdout
+    assert ppo["env_frames_per_s"] > 0 and ppo["cells"]["1 worker"] > 0 and ppo["cells"]["1 worker x 2 envs"] > 0
+    one, two = timed["sb3_ppo"]["1 worker"], timed["sb3_ppo"]["1 worker x 2 envs"]
+    assert (one["envs"], one["n_steps"], two["envs"], two["n_steps"]) == (1, 200, 2, 100)  # the same batch
+    assert one["frames_per_s"] > 0 and two["frames_per_s"] > 0
+    assert "tmarl PPO / SB3 on the same envs" in result.stdout and "1 worker x 2 envs" in result.stdout
     assert not list(scratch.glob("SB3-*")), "the benchmark leaves nothing in the temp folder"

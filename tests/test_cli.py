@@ -86,3 +86,4 @@ def test_bench_reports_both_loops_and_their_ratio(run_cli, tmp_path):
     assert bench["env_steps_per_s"] > 0 and bench["bare_libsumo_steps_per_s"] > 0
     assert "ratio first env / bare libsumo" in result.stdout and "a second one" in result.stdout
     assert bench["second_env_steps_per_s"] > 0 and bench["bare_traci_steps_per_s"] > 0
+    assert bench["vector_rings"] == 8 and bench["vector_ring_steps_per_s"] > 0 and "RingVectorEnv.step" in result.stdout

@@ -28,7 +28,7 @@ def test_torchrl_pettingzoo_wrapper_takes_the_multi_av_ring():
     assert "group ['av']: 30 steps, reward shape (30, 3, 1)" in result.stdout
 
 
-@pytest.mark.parametrize("mode", ["sync", "async"])
+@pytest.mark.parametrize("mode", ["rings", "sync", "async"])
 def test_gymnasium_vector_env_over_the_ring(mode):
     result = run("gymnasium_vector_ring.py", "--envs", "3", "--mode", mode, "--steps", "30")
     assert result.returncode == 0, result.stderr

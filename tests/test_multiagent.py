@@ -303,7 +303,8 @@ def test_multi_agent_learners_learn_far_better_than_chance(algo):
 
 
 def test_a_worker_steps_several_multi_agent_envs_as_one_batch():
-    """envs_per_worker for a ParallelEnv: TorchRL's ParallelEnv, and the recurrent state primed per env."""
+    """envs_per_worker for a ParallelEnv (the ring's: its rings in one simulation), and the recurrent
+    state primed per env."""
     env_cfg = RingEnvSchema(name="ring_multi", num_avs=2, action="discrete", warmup_s=1.0, horizon_s=10.0)
     source = tasks.env_source(env_cfg)
     cfg = ValueDecompositionConfig(name="vdn", **VALUE)

@@ -7,6 +7,7 @@ defaults:
 steps: 5000
 warmup_steps: 500
 repeats: 3     # alternating runs of each loop; the best of each is compared
+vector_rings: 8   # env=ring: RingVectorEnv with this many rings in one simulation, beside RingEnv
 
 hydra:
   job:

@@ -9,11 +9,11 @@ defaults:
 multi_agent_env: ring_multi   # where the several-agent algos train
 algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]
 workers: [1, 2]
-envs_per_worker: [8]   # and cells of 1 worker stepping 8 envs as one batch (collector.envs_per_worker),
-batched_algos: [ppo]   # for these (DQN: add it; several-agent envs batch through TorchRL's ParallelEnv, slow to start, no faster here)
+envs_per_worker: [8]   # and cells of 1 worker stepping 8 envs as one batch (collector.envs_per_worker:
+batched_algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]   # on the ring, 8 rings in one simulation)
 min_frames_per_env: 125     # in those cells, frames_per_batch >= this x the envs
-seconds: 3.0
-env_seconds: 1.5
+seconds: 2.0
+env_seconds: 1.0
 sb3: true
 seed: 0
 # Shorter first batches, so that a cell starts timing sooner. None changes the work per frame:

@@ -19,12 +19,14 @@ from gymnasium import spaces
 from omegaconf import DictConfig, OmegaConf
 from pettingzoo import ParallelEnv
 from torchrl.envs import EnvBase, GymWrapper
+from torchrl.envs import ParallelEnv as TorchRLParallelEnv
 
 from controllers import PerAgent, Policy
 from controllers.errors import ConfigError
 from experiments.schema import refuse_non_finite
 from marl import EnvSource, LearnedPolicy, caps, pettingzoo_env
 from marl.model import AgentModel
+from marl.team_env import TeamVectorEnv
 
 Scored = tuple[dict[str, Any], Any]  # metrics, and a trajectory for the task's plots (or None)
 
@@ -106,6 +108,12 @@ class Task:
         """The task's Gymnasium env or PettingZoo ParallelEnv; building it starts no simulation."""
         raise NotImplementedError
 
+    def make_vector_env(self, cfg: Any, count: int, **overrides: Any) -> Any:
+        """``count`` of the task's envs stepped as one batch in this process (a Gymnasium VectorEnv with
+        autoreset disabled), or None where the task has no such env: each env then runs in a process
+        of its own (``collector.envs_per_worker``)."""
+        return None
+
     def offers(self, cfg: Any) -> frozenset[str]:
         """What this config offers learners (``marl.capabilities``)."""
         return frozenset({caps.ONE_AGENT})
@@ -143,8 +151,7 @@ class Task:
         """What a learner knows of the task: a picklable factory of TorchRL envs, and the model if any."""
         maker = TorchRLEnvMaker(self, cfg)
         source = EnvSource.probe(maker, self.name, make_raw=maker.raw, model=self.model(cfg))
-        if not source.multi_agent:
-            source.make_vector = maker.vector
+        source.make_vector = maker.vector
         return source
 
     # -- scoring and its outputs ----------------------------------------------------------------
@@ -281,11 +288,24 @@ class TorchRLEnvMaker:
         return self.task.make_env(self.env_cfg)
 
     def vector(self, count: int) -> EnvBase:
-        """``count`` of the task's Gymnasium envs, each in its own process, as one batched TorchRL env."""
+        """``count`` of the task's envs as one batched TorchRL env: the task's own vector env where it
+        has one (``Task.make_vector_env``), else each env in its own process (Gymnasium's
+        AsyncVectorEnv; TorchRL's ParallelEnv for a ParallelEnv)."""
         from gymnasium.vector import AsyncVectorEnv, AutoresetMode
 
-        # DISABLED: TorchRL resets the finished envs itself, so every step's next observation is the true one.
-        envs = AsyncVectorEnv([self.learner_view] * count, shared_memory=True, autoreset_mode=AutoresetMode.DISABLED)
+        probe = self.task.make_env(self.env_cfg)  # starts no simulation
+        agents = list(probe.possible_agents) if isinstance(probe, ParallelEnv) else []
+        probe.close()
+        envs = self.task.make_vector_env(self.env_cfg, count, **self.task.learner_env_overrides)
+        if agents:
+            if envs is None:
+                return TorchRLParallelEnv(count, self, mp_start_method="spawn")
+            return TeamVectorEnv(envs, agents)
+        if envs is None:
+            # DISABLED: TorchRL resets the finished envs itself, so every step's next observation is the true one.
+            envs = AsyncVectorEnv(
+                [self.learner_view] * count, shared_memory=True, autoreset_mode=AutoresetMode.DISABLED
+            )
         return GymWrapper(envs, categorical_action_encoding=True, device="cpu")
 
     def learner_view(self) -> Any:

@@ -35,7 +35,7 @@ from experiments.tasks.ring_protocol import Trajectory, episode_return, mean_met
 from experiments.tasks.ring_protocol import run_episode as run_protocol_episode
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
-from sumo_nets.ring import RingConfig, RingEnv, validate
+from sumo_nets.ring import RingConfig, RingEnv, RingVectorEnv, validate
 
 
 @dataclass
@@ -191,6 +191,10 @@ class RingTask(Task):
 
     def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
         return RingEnv(self.ring_config(cfg, **overrides))
+
+    def make_vector_env(self, cfg: RingEnvSchema, count: int, **overrides: Any) -> Any:
+        """``count`` rings in this process's one simulation (``RingVectorEnv``)."""
+        return RingVectorEnv(count, self.ring_config(cfg, **overrides))
 
     def offers(self, cfg: RingEnvSchema) -> frozenset[str]:
         discrete = {caps.DISCRETE_ACTIONS} if cfg.action == "discrete" else set()

@@ -9,6 +9,8 @@ the ring length. Each vehicle loops forever on a route with ``repeat``.
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,11 +54,16 @@ class RingFiles:
     sumocfg: Path
 
 
-def vehicle_id(index: int, av_indices: tuple[int, ...]) -> str:
-    """SUMO id of the vehicle at ring slot ``index``: ``av_<k>`` or ``human_<index>``."""
+def vehicle_id(index: int, av_indices: tuple[int, ...], prefix: str = "") -> str:
+    """SUMO id of the vehicle at ring slot ``index``: ``av_<k>`` or ``human_<index>`` (after ``prefix``)."""
     if index in av_indices:
-        return f"av_{av_indices.index(index)}"
-    return f"human_{index}"
+        return f"{prefix}av_{av_indices.index(index)}"
+    return f"{prefix}human_{index}"
+
+
+def ring_prefix(ring: int, rings: int) -> str:
+    """What the ids of ring ``ring`` of ``rings`` in one network start with: nothing for a lone ring."""
+    return f"r{ring}_" if rings > 1 else ""
 
 
 def build_ring(scenario: RingScenario) -> RingFiles:
@@ -111,23 +118,91 @@ def _vtype(type_id: str, driver: DriverType, color: str) -> str:
 
 
 def _write_routes(scenario: RingScenario, path: Path) -> None:
-    edge_length = scenario.length / NUM_EDGES
     lines = ["<routes>", _vtype("human", scenario.human, "white"), _vtype("av", scenario.av, "red")]
+    lines += _route_lines(scenario, "")
+    lines.append("</routes>")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _route_lines(scenario: RingScenario, prefix: str) -> list[str]:
+    """The ring's looping routes and its vehicles, evenly spaced at rest, with ids after ``prefix``."""
+    edge_length = scenario.length / NUM_EDGES
+    lines = []
     for k in range(NUM_EDGES):
-        loop = " ".join(f"e{(k + j) % NUM_EDGES}" for j in range(NUM_EDGES))
-        lines.append(f'  <route id="from_e{k}" edges="{loop}" repeat="{scenario.laps}"/>')
+        loop = " ".join(f"{prefix}e{(k + j) % NUM_EDGES}" for j in range(NUM_EDGES))
+        lines.append(f'  <route id="{prefix}from_e{k}" edges="{loop}" repeat="{scenario.laps}"/>')
     spacing = scenario.length / scenario.num_vehicles
     for index in range(scenario.num_vehicles):
         position = index * spacing
         edge = min(int(position // edge_length), NUM_EDGES - 1)
         kind = "av" if index in scenario.av_indices else "human"
         lines.append(
-            f'  <vehicle id="{vehicle_id(index, scenario.av_indices)}" type="{kind}" '
-            f'route="from_e{edge}" depart="0" departLane="0" departSpeed="0" '
+            f'  <vehicle id="{vehicle_id(index, scenario.av_indices, prefix)}" type="{kind}" '
+            f'route="{prefix}from_e{edge}" depart="0" departLane="0" departSpeed="0" '
             f'departPos="{position - edge * edge_length:.6f}" insertionChecks="none"/>'
         )
+    return lines
+
+
+RING_SPACING_M = 20.0  # between neighbouring rings of one network, so that sumo-gui shows them apart
+
+
+def build_ring_batch(scenarios: Sequence[RingScenario], folder: Path) -> RingFiles:
+    """Several rings in one network, written into ``folder``: ring r's ids start with ``ring_prefix(r)``.
+
+    Each ring is its own cached single-ring network (netconvert runs once per length), renamed
+    and shifted along x; no netconvert runs here, so a batch of new lengths costs milliseconds.
+    The rings share no edge, so their traffic never meets."""
+    rings = len(scenarios)
+    if rings < 2:
+        raise ValueError(f"a ring batch needs >= 2 rings (got {rings}); build_ring builds one")
+    merged = ET.Element("net", {"version": "1.20", "junctionCornerDetail": "5", "limitTurnSpeed": "5.50"})
+    location = ET.SubElement(merged, "location", {"netOffset": "0.00,0.00", "projParameter": "!"})
+    shift, parts = 0.0, {"edge": [], "junction": [], "connection": []}
+    for r, scenario in enumerate(scenarios):
+        net = ET.parse(build_ring(scenario).net).getroot()
+        prefix = ring_prefix(r, rings)
+        for tag, found in parts.items():
+            for element in net.iter(tag):
+                found.append(_renamed(element, prefix, shift))
+        shift += scenario.length / math.pi + RING_SPACING_M
+    for tag in ("edge", "junction", "connection"):  # SUMO reads edges before the junctions naming their lanes
+        merged.extend(parts[tag])
+    height = max(s.length for s in scenarios) / math.pi
+    bounds = f"0.00,0.00,{shift - RING_SPACING_M:.2f},{height:.2f}"
+    location.set("convBoundary", bounds)
+    location.set("origBoundary", bounds)
+    folder.mkdir(parents=True, exist_ok=True)
+    net_path = folder / "ring.net.xml"
+    ET.ElementTree(merged).write(net_path, encoding="UTF-8", xml_declaration=True)
+    lines = ["<routes>", _vtype("human", scenarios[0].human, "white"), _vtype("av", scenarios[0].av, "red")]
+    for r, scenario in enumerate(scenarios):
+        lines += _route_lines(scenario, ring_prefix(r, rings))
     lines.append("</routes>")
-    path.write_text("\n".join(lines) + "\n")
+    (folder / "ring.rou.xml").write_text("\n".join(lines) + "\n")
+    _write_sumocfg(scenarios[0], folder / "ring.sumocfg")
+    return RingFiles(folder, net_path, folder / "ring.rou.xml", folder / "ring.sumocfg")
+
+
+_ID_ATTRIBUTES = {"edge": ("id", "from", "to"), "lane": ("id",), "junction": ("id",), "connection": ("from", "to")}
+
+
+def _renamed(element: ET.Element, prefix: str, shift: float) -> ET.Element:
+    """A copy of a network element with its ids after ``prefix`` and its geometry ``shift`` m along x."""
+    copy = ET.fromstring(ET.tostring(element))
+    for node in copy.iter():
+        for attribute in _ID_ATTRIBUTES.get(node.tag, ()):
+            if attribute in node.attrib:
+                node.set(attribute, prefix + node.get(attribute))
+        if node.tag == "junction":
+            for attribute in ("incLanes", "intLanes"):
+                node.set(attribute, " ".join(prefix + lane for lane in node.get(attribute, "").split()))
+            node.set("x", f"{float(node.get('x')) + shift:.2f}")
+        if "shape" in node.attrib:
+            points = (point.split(",") for point in node.get("shape").split())
+            node.set("shape", " ".join(f"{float(x) + shift:.2f},{y}" for x, y in points))
+    copy.tail = None
+    return copy
 
 
 def _write_sumocfg(scenario: RingScenario, path: Path) -> None:

@@ -1,11 +1,13 @@
 """The ring-road MDP on top of RingSimulation: observation, action, reward and info.
 
 Both the Gymnasium env (one AV) and the PettingZoo env (many AVs) are thin shells over
-``RingTask``. Observation and reward are small functions so they are easy to replace.
+``RingTask``, and so is ``RingVectorEnv``, whose task holds several rings in one simulation.
+Observation and reward are small functions so they are easy to replace.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -25,31 +27,38 @@ def observe(
     av_slots: list[int],
     leader: list[int],
     cfg: RingConfig,
-    length: float,
+    av_lengths: Sequence[float],
     speed_averages: np.ndarray | None = None,
 ) -> np.ndarray:
     """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale (and, with
-    ``observe_density``, the ring's mean gap, scaled the same way; with ``speed_averages``, the
-    AV's own average speed, scaled as the speeds are)."""
+    ``observe_density``, the mean gap of its ring, of length ``av_lengths[k]``, scaled the same
+    way; with ``speed_averages``, the AV's own average speed, scaled as the speeds are)."""
     speeds, gaps = state.speeds.tolist(), state.gaps.tolist()  # floats: numpy is slow one element at a time
     speed_scale, gap_scale = cfg.obs_speed_scale, cfg.obs_gap_scale
-    density = [mean_gap(length, cfg)] if cfg.observe_density else []
     averages = [] if speed_averages is None else (speed_averages / speed_scale).tolist()
     rows = []
     for k, slot in enumerate(av_slots):
         v = speeds[slot]
-        row = [v / speed_scale, (speeds[leader[slot]] - v) / speed_scale, gaps[slot] / gap_scale, *density]
+        row = [v / speed_scale, (speeds[leader[slot]] - v) / speed_scale, gaps[slot] / gap_scale]
+        if cfg.observe_density:
+            row.append(mean_gap(av_lengths[k], cfg))
         if averages:
             row.append(averages[k])
         rows.append(row)
     return np.array(rows, dtype=np.float32)
 
 
-def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig) -> float:
-    """Seed eq. 4.1: the mean speed of all vehicles minus alpha times the AVs' mean |a|."""
-    # sum / count is what mean computes, without mean's Python-level overhead
-    mean_speed = state.speeds.sum() / state.speeds.size
-    return float(mean_speed - cfg.accel_penalty * (np.abs(av_accel).sum() / av_accel.size))
+def per_ring_mean(values: np.ndarray, rings: int) -> np.ndarray | float:
+    """The mean of ``values`` (ring by ring, equally many per ring) within each ring; one ring: a float."""
+    if rings == 1:  # the single env's hot path: plain floats cost a third of the array arithmetic
+        return float(values.sum() / values.size)  # what mean computes, without its Python-level overhead
+    grouped = values.reshape(rings, -1)
+    return grouped.sum(axis=1) / grouped.shape[1]
+
+
+def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig, rings: int = 1) -> np.ndarray | float:
+    """Seed eq. 4.1, per ring: the mean speed of its vehicles minus alpha times its AVs' mean |a|."""
+    return per_ring_mean(state.speeds, rings) - cfg.accel_penalty * per_ring_mean(np.abs(av_accel), rings)
 
 
 def global_state(state: RingState, cfg: RingConfig) -> np.ndarray:
@@ -58,10 +67,14 @@ def global_state(state: RingState, cfg: RingConfig) -> np.ndarray:
 
 
 class RingTask:
-    def __init__(self, cfg: RingConfig) -> None:
+    """The MDP of one ring, or of ``rings`` rings in one simulation (``reset_rings``, ``step_rings``)."""
+
+    def __init__(self, cfg: RingConfig, rings: int = 1) -> None:
         self.cfg = cfg
-        self.sim = RingSimulation(cfg)
-        self.av_slots = np.flatnonzero(self.sim.is_av).tolist()
+        self.rings = rings
+        self.sim = RingSimulation(cfg, rings)
+        self.av_slots = np.flatnonzero(self.sim.is_av).tolist()  # ring by ring
+        self._av_lengths = [cfg.length] * len(self.av_slots)  # the length of each AV's ring
         self.horizon_steps = round(cfg.horizon_s / cfg.step_length)
         self.steps = 0
         longest = max(cfg.length, *(cfg.length_range or [cfg.length]))
@@ -97,15 +110,46 @@ class RingTask:
     # -- the MDP ---------------------------------------------------------------------------
 
     def reset(self, rng: np.random.Generator) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        return self.reset_rings([rng])
+
+    def reset_rings(self, rngs: Sequence[np.random.Generator]) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        """Reset every ring, ring r drawing its length and noise from ``rngs[r]``."""
         self.steps = 0
-        state = self.sim.reset(rng, self._draw_length(rng))
+        lengths = [self._draw_length(rng) for rng in rngs]
+        state = self.sim.reset_rings(rngs, lengths)
+        per_ring = len(self.av_slots) // self.rings
+        self._av_lengths = [length for length in lengths for _ in range(per_ring)]
         if self.average_rate:
             self.speed_averages = state.speeds[self.av_slots]  # the memory starts when control does
         return self._observe(state), self._infos(state, np.zeros(len(self.av_slots)))
 
     def step(self, actions: list[Any]) -> tuple[np.ndarray, float, bool, bool, list[dict[str, Any]]]:
         """One decision: the commanded accelerations for ``action_repeat`` SUMO steps; the reward is their mean."""
+        state, mean_reward, crashed, truncated, applied = self._decide(actions)
+        return self._observe(state), mean_reward, crashed, truncated, self._infos(state, applied)
+
+    def step_rings(
+        self, actions: list[Any]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """``step`` for every ring at once (actions ring by ring): rewards, terminated, truncated per ring.
+
+        The rings share one clock, so a crash in one ring ends the other rings' episodes too, as
+        truncated: all of them reset together."""
+        state, rewards, crashed, truncated, applied = self._decide(actions)
+        terminated = state.ring_collisions > 0 if self.rings > 1 else np.array([crashed])
+        return (
+            self._observe(state),
+            np.atleast_1d(rewards),
+            terminated,
+            np.full(self.rings, truncated) | (crashed & ~terminated),
+            self._infos(state, applied),
+        )
+
+    def _decide(self, actions: list[Any]) -> tuple[RingState, Any, bool, bool, np.ndarray]:
+        """Run one decision's SUMO steps: the last state, the mean reward (per ring, or a float for one
+        ring), whether any ring crashed, whether the horizon is reached, and the applied accelerations."""
         decided = np.array([self.decode_action(a) for a in actions])
+        rings = self.rings
         total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
             commanded = self._tracking_accel(decided) if self.speed_action else decided
@@ -116,21 +160,15 @@ class RingTask:
                 self.speed_averages = self.speed_averages + self.average_rate * (
                     state.speeds[self.av_slots] - self.speed_averages
                 )
-            total += reward(state, applied, self.cfg)
+            total += reward(state, applied, self.cfg, rings)
             if self.cfg.failsafe_penalty:
-                total -= self.cfg.failsafe_penalty * float(np.abs(commanded - applied).sum() / applied.size)
+                total -= self.cfg.failsafe_penalty * per_ring_mean(np.abs(commanded - applied), rings)
             count += 1
-            terminated = state.collisions > 0
+            crashed = state.collisions > 0
             truncated = self.steps >= self.horizon_steps
-            if terminated or truncated:
+            if truncated or crashed:
                 break
-        return (
-            self._observe(state),
-            total / count,
-            terminated,
-            truncated,
-            self._infos(state, applied),
-        )
+        return state, total / count, crashed, truncated, applied
 
     def decode_action(self, action: Any) -> float:
         """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s); raise on an
@@ -169,6 +207,13 @@ class RingTask:
     def global_state(self) -> np.ndarray:
         return np.clip(global_state(self.sim.state, self.cfg), self.state_space.low, self.state_space.high)
 
+    def ring_states(self) -> np.ndarray:
+        """``global_state`` of each ring, shape (rings, 2 * num_vehicles)."""
+        state, n = self.sim.state, self.sim.n
+        speeds, gaps = state.speeds.reshape(self.rings, n), state.gaps.reshape(self.rings, n)
+        scaled = np.concatenate([speeds / self.cfg.obs_speed_scale, gaps / self.cfg.obs_gap_scale], axis=1)
+        return np.clip(scaled.astype(np.float32), self.state_space.low, self.state_space.high)
+
     def close(self) -> None:
         self.sim.close()
 
@@ -183,12 +228,12 @@ class RingTask:
         return rounded if lo <= rounded <= hi else drawn
 
     def _observe(self, state: RingState) -> np.ndarray:
-        obs = observe(state, self.av_slots, self.sim._leader_list, self.cfg, self.sim.length, self.speed_averages)
+        obs = observe(state, self.av_slots, self.sim._leader_list, self.cfg, self._av_lengths, self.speed_averages)
         space = self.observation_space
         return np.minimum(np.maximum(obs, space.low, out=obs), space.high, out=obs)  # np.clip, without its overhead
 
     def _infos(self, state: RingState, applied: np.ndarray) -> list[dict[str, Any]]:
-        if not self.cfg.step_info:
+        if not self.cfg.step_info or self.rings > 1:  # several rings: no infos (RingVectorEnv)
             return [{} for _ in self.av_slots]
         shared = {
             "time": state.time,
