@@ -8,31 +8,37 @@ reads as ``sensing_range`` away and driving at the agent's own speed.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sumo_nets.highway.config import ROAD_SPEED, HighwayConfig
 from sumo_nets.highway.road import RoadState
 
 
-def neighbours(state: RoadState, k: int, lane: int, length: float, reach: float) -> tuple[float, float, float, float]:
-    """(gap ahead, speed ahead, gap behind, speed behind) of vehicle ``k`` in ``lane``."""
-    x, v = state.x[k], state.speed[k]
-    others = np.flatnonzero(state.lane == lane)
-    others = others[others != k]
+def neighbours(
+    xs: list[float], speeds: list[float], lanes: list[int], k: int, lane: int, length: float, reach: float
+) -> tuple[float, float, float, float]:
+    """(gap ahead, speed ahead, gap behind, speed behind) of row ``k`` in ``lane``, from the rows'
+    positions, speeds and lanes as plain lists (a Python pass over ~50 vehicles costs a fifth of
+    the numpy calls it replaces). On a tie the first row counts."""
+    x, v = xs[k], speeds[k]
+    front = back = -1
+    nearest_ahead, nearest_behind = math.inf, -math.inf
+    for j, (xj, lane_j) in enumerate(zip(xs, lanes)):
+        if lane_j != lane or j == k:
+            continue
+        dx = xj - x
+        if dx >= 0:
+            if dx < nearest_ahead:
+                nearest_ahead, front = dx, j
+        elif dx > nearest_behind:
+            nearest_behind, back = dx, j
     gap_front, v_front, gap_back, v_back = reach, v, reach, v
-    if others.size:
-        dx = state.x[others] - x
-        ahead, behind = dx >= 0, dx < 0
-        if ahead.any():
-            j = others[ahead][np.argmin(dx[ahead])]
-            gap = state.x[j] - length - x
-            if gap < reach:
-                gap_front, v_front = gap, state.speed[j]
-        if behind.any():
-            j = others[behind][np.argmax(dx[behind])]
-            gap = x - length - state.x[j]
-            if gap < reach:
-                gap_back, v_back = gap, state.speed[j]
+    if front >= 0 and xs[front] - length - x < reach:
+        gap_front, v_front = xs[front] - length - x, speeds[front]
+    if back >= 0 and x - length - xs[back] < reach:
+        gap_back, v_back = x - length - xs[back], speeds[back]
     return max(gap_front, 0.0), float(v_front), max(gap_back, 0.0), float(v_back)
 
 
@@ -42,9 +48,10 @@ def agent_view(state: RoadState, k: int, cfg: HighwayConfig) -> tuple[np.ndarray
     The seed's features leave out the own-lane speeds; ``info`` reports them, from the same search.
     """
     lane = int(state.lane[k])
-    gf, v_front, gb, v_back = neighbours(state, k, lane, cfg.vehicle_length, cfg.sensing_range)
-    ogf, ofv, ogb, obv = neighbours(state, k, 1 - lane, cfg.vehicle_length, cfg.sensing_range)
-    velocity = float(np.clip(np.rint(state.speed[k]), 0, cfg.max_speed))
+    xs, speeds, lanes = state.x.tolist(), state.speed.tolist(), state.lane.tolist()
+    gf, v_front, gb, v_back = neighbours(xs, speeds, lanes, k, lane, cfg.vehicle_length, cfg.sensing_range)
+    ogf, ofv, ogb, obv = neighbours(xs, speeds, lanes, k, 1 - lane, cfg.vehicle_length, cfg.sensing_range)
+    velocity = float(min(max(round(speeds[k]), 0), cfg.max_speed))  # round() is half-to-even, as np.rint
     collision = float(state.ids[k] in state.collided)
     phi = np.array([lane + 1, velocity, gf, gb, collision, ogf, ogb, ofv, obv], dtype=np.float64)
     return phi, v_front, v_back

@@ -157,17 +157,18 @@ class SumoHighway:
     def _read(self, collided: set[str]) -> RoadState:
         vehicle = libsumo.vehicle
         present = set(vehicle.getIDList())
-        ids = [v for v in self._agents if v in present] + sorted(present - set(self._agents))
-        lanes = [vehicle.getLaneIndex(v) for v in ids]
+        ids = [v for v in self._agents if v in present] + sorted(present.difference(self._agents))
+        count = len(ids)
+        lanes = list(map(vehicle.getLaneIndex, ids))  # map, not a comprehension: this runs per vehicle per step
         changes = sum(1 for v, lane in zip(ids, lanes) if v not in self._targets and self._lanes.get(v, lane) != lane)
         self._lanes = dict(zip(ids, lanes))
         return RoadState(
             time=round(libsumo.simulation.getTime() - self._t0, 9),
             ids=ids,
-            x=np.array([vehicle.getLanePosition(v) for v in ids]),
+            x=np.fromiter(map(vehicle.getLanePosition, ids), float, count),
             lane=np.array(lanes, dtype=np.int64),
-            speed=np.array([vehicle.getSpeed(v) for v in ids]),
-            is_agent=np.array([v in self._targets for v in ids], dtype=bool),
+            speed=np.fromiter(map(vehicle.getSpeed, ids), float, count),
+            is_agent=np.fromiter(map(self._targets.__contains__, ids), bool, count),
             collided=collided,
             lane_changes=changes,
         )

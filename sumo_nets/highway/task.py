@@ -128,7 +128,8 @@ class HighwayTask:
     def _passed(self, k: int) -> int:
         s = self.state
         rear = s.x[k] - self.cfg.vehicle_length
-        return sum(1 for vid, x in zip(s.ids, s.x) if x < rear and vid in self._to_pass[k])
+        to_pass = self._to_pass[k]
+        return sum(1 for vid, x in zip(s.ids, s.x.tolist()) if x < rear and vid in to_pass)
 
     def _views(self) -> list[tuple[np.ndarray, float, float]]:
         return [agent_view(self.state, k, self.cfg) for k in range(len(self.agents))]
