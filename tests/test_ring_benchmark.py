@@ -91,6 +91,23 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
             "error: controller.speed",
         ),
         ("experiments.evaluate", ["env=ring", "env.action=speed", "controller=pi_saturation"], "error: env.action"),
+        ("experiments.evaluate", ["env=ring", "controller=constant_offset"], "error: env.action"),
+        (
+            "experiments.evaluate",
+            ["env=ring", "env.action=speed_offset", "controller=constant_offset"],
+            "error: env.observe_speed_average_s",
+        ),
+        (
+            "experiments.evaluate",
+            [
+                "env=ring",
+                "env.action=speed_offset",
+                "env.observe_speed_average_s=10",
+                "controller=constant_offset",
+                "controller.offset=2",
+            ],
+            "error: controller.offset",
+        ),
         ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
         ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
         ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),

@@ -232,6 +232,29 @@ def test_observe_density_tells_the_policy_the_rings_mean_gap():
         env.close()
 
 
+def test_a_speed_offset_is_tracked_on_top_of_the_avs_own_average_speed():
+    env = RingEnv(action="speed_offset", observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=60.0)
+    try:
+        assert env.action_space == gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        obs, info = env.reset(seed=1)
+        for _ in range(5):  # the command is the average + the offset, tracked over 1 s within max_accel
+            average = obs[3] * 15.0
+            obs, *_, info = env.step(np.array([-0.5], np.float32))
+            tracking = np.clip((average - 0.5 - (info["speed"] - info["accel"] * 0.1)) / 1.0, -1.0, 1.0)
+            assert info["accel"] == pytest.approx(min(tracking, info["accel"] + 1e-9), abs=1e-4)
+        start = info["speed"]
+        for _ in range(300):  # a steady -0.5 m/s below its own average drags the AV's speed down and down
+            obs, *_, info = env.step(np.array([-0.5], np.float32))
+        assert info["speed"] < start - 1.0
+        for bad in (np.array([1.5], np.float32), np.array([np.nan])):
+            with pytest.raises(ValueError, match=r"action: speed offset must be one number in \[-1.0, 1.0\] m/s"):
+                env.step(bad)
+    finally:
+        env.close()
+    with pytest.raises(ConfigError, match="observe_speed_average_s: must be > 0 s with action=speed_offset"):
+        RingEnv(action="speed_offset")
+
+
 def test_observe_speed_average_remembers_the_avs_own_past_speeds():
     env = RingEnv(observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=40.0)
     try:

@@ -30,7 +30,8 @@ def test_ring_ppo_learns_past_its_untrained_network_and_random_to_the_best_const
     # fail-safe), scored with the trivial rows on the same evaluation seeds at 260 m. Measured
     # (docs/results/ring.md, "Why PPO stops at the best constant"): PPO learns what the best
     # constant does, a creep and a brake, and no more; training seeds 0, 1, 2 return 100 %, 99 %
-    # and 94 % of the best constant's 12,630. "Beats the best constant" is the open research goal.
+    # and 94 % of the best constant's 12,630 (one ring per worker), seeds 0 and 1 101 % and 100 %
+    # on 8 rings per worker. "Beats the best constant" is the open research goal.
     network = ["env.observe_density=true", "env.action_repeat=5", "algo.init_policy_scale=0.01"]
     training = [
         *network,
@@ -42,6 +43,8 @@ def test_ring_ppo_learns_past_its_untrained_network_and_random_to_the_best_const
         "algo.init_log_std=-2.0",
         "algo.anneal_lr=true",
         "eval_every=60000",
+        "collector.workers=1",  # 8 rings in the worker's one simulation (RingVectorEnv)
+        "collector.envs_per_worker=8",
     ]
 
     def quoted(overrides):

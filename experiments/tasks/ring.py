@@ -8,6 +8,7 @@ saturation. ``docs/tasks/ring.md`` has the MDP and every metric.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -33,6 +34,7 @@ from experiments.tasks.base import ControllerSpec, Scored, Task
 from experiments.tasks.ring_plots import space_time, velocity
 from experiments.tasks.ring_protocol import Trajectory, episode_return, mean_metrics, protocol_overrides, ring_metrics
 from experiments.tasks.ring_protocol import run_episode as run_protocol_episode
+from experiments.tasks.ring_residual import ResidualRingEnv
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingConfig, RingEnv, RingVectorEnv, validate
@@ -41,6 +43,10 @@ from sumo_nets.ring import RingConfig, RingEnv, RingVectorEnv, validate
 @dataclass
 class RingEnvSchema(RingConfig):
     name: str = "ring"
+    # "none", or a controller (with its default parameters) whose acceleration the learner's
+    # action is added to, every SUMO step (experiments.tasks.ring_residual); env=ring only
+    residual: str = "none"
+    residual_gain: float = 1.0  # m/s^2 per unit of the residual action in [-1, 1]
 
 
 @dataclass
@@ -74,6 +80,15 @@ class ConstantSpeedSchema:
 
     name: str = "constant_speed"
     speed: float = 4.0  # m/s, within [0, env.max_speed_command]
+
+
+@dataclass
+class ConstantOffsetSchema:
+    """The AV commands its own average speed + ``offset`` m/s at every step (the trivial baseline of
+    ``env.action=speed_offset``)."""
+
+    name: str = "constant_offset"
+    offset: float = 0.0  # m/s, within [-env.max_speed_offset, env.max_speed_offset]
 
 
 @dataclass
@@ -118,6 +133,20 @@ def constant_speed_check(controller: Any, env: RingConfig, key: str) -> None:
         )
 
 
+def constant_offset_check(controller: Any, env: RingConfig, key: str) -> None:
+    if env.action != "speed_offset":
+        raise ConfigError(
+            "env.action",
+            f"controller=constant_offset commands speed offsets: needs env.action=speed_offset (got {env.action})",
+        )
+    if abs(controller.offset) > env.max_speed_offset:
+        raise ConfigError(
+            f"{key}.offset",
+            f"must be in [-env.max_speed_offset, env.max_speed_offset] = [-{env.max_speed_offset}, "
+            f"{env.max_speed_offset}] m/s (got {controller.offset})",
+        )
+
+
 def random_accel_check(controller: Any, env: RingConfig, key: str) -> None:
     needs_continuous(controller, env, key)
     if controller.seed < 0:
@@ -147,6 +176,9 @@ RING_CONTROLLERS = {
     ),
     "constant_speed": ControllerSpec(
         ConstantSpeedSchema, lambda cfg, env: ConstantSpeed(cfg.speed), check=constant_speed_check
+    ),
+    "constant_offset": ControllerSpec(
+        ConstantOffsetSchema, lambda cfg, env: ConstantAccel(cfg.offset), check=constant_offset_check
     ),
     "random_accel": ControllerSpec(
         RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=random_accel_check
@@ -187,13 +219,20 @@ class RingTask(Task):
             )
 
     def ring_config(self, cfg: RingEnvSchema, **overrides: Any) -> RingConfig:
-        return RingConfig(**(self.fields(cfg) | overrides))
+        return RingConfig(**(self.fields(cfg, drop=("name", "residual", "residual_gain")) | overrides))
 
     def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
-        return RingEnv(self.ring_config(cfg, **overrides))
+        ring = self.ring_config(cfg, **overrides)
+        if cfg.residual == "none":
+            return RingEnv(ring)
+        spec = RING_CONTROLLERS[cfg.residual]
+        return ResidualRingEnv(ring, lambda: spec.make(spec.schema(), ring), cfg.residual_gain)
 
     def make_vector_env(self, cfg: RingEnvSchema, count: int, **overrides: Any) -> Any:
-        """``count`` rings in this process's one simulation (``RingVectorEnv``)."""
+        """``count`` rings in this process's one simulation (``RingVectorEnv``); with a residual, None
+        (each ring in its own process: the residual's controller runs beside its env)."""
+        if cfg.residual != "none":
+            return None
         return RingVectorEnv(count, self.ring_config(cfg, **overrides))
 
     def offers(self, cfg: RingEnvSchema) -> frozenset[str]:
@@ -208,7 +247,10 @@ class RingTask(Task):
             "action",
             "discrete_levels",
             "max_speed_command",
+            "max_speed_offset",
             "speed_tracking_s",
+            "residual",
+            "residual_gain",
         )
         return {k: getattr(cfg, k) for k in keys}
 
@@ -293,8 +335,17 @@ class RingTask(Task):
         return ring_bench.run(self.ring_config(env_cfg), cfg)
 
 
+RESIDUAL_BASES = ("none", "idm", "follower_stopper", "pi_saturation")
+
+
 def check_ring(cfg: RingEnvSchema) -> None:
     validate(cfg)
+    if cfg.residual not in RESIDUAL_BASES:
+        raise ConfigError("residual", f"must be one of {', '.join(RESIDUAL_BASES)} (got {cfg.residual!r})")
+    if not cfg.residual_gain > 0 or not math.isfinite(cfg.residual_gain):
+        raise ConfigError("residual_gain", f"must be finite and > 0 m/s^2 (got {cfg.residual_gain})")
+    if cfg.residual != "none" and cfg.action != "continuous":
+        raise ConfigError("residual", f"needs env.action=continuous (got env.action={cfg.action!r})")
 
 
 TASK = register(RingTask())

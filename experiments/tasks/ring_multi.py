@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from controllers.errors import ConfigError
 from experiments.tasks import register
 from experiments.tasks.base import per_agent
 from experiments.tasks.ring import RING_CONTROLLERS, RingEnvSchema, RingTask, check_ring
@@ -29,6 +30,8 @@ class RingMultiTask(RingTask):
 
     def check(self, cfg: RingEnvSchema) -> None:
         check_ring(cfg)
+        if cfg.residual != "none":
+            raise ConfigError("residual", f"env=ring_multi has no residual action; use env=ring (got {cfg.residual!r})")
 
     def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
         return RingParallelEnv(self.ring_config(cfg, **overrides))

@@ -32,9 +32,13 @@ class RingConfig:
     length_range: list[float] | None = None  # [lo, hi]: draw the length per reset, rounded to 1 m
     # continuous: an acceleration in [-max_accel, max_accel]; discrete: one of discrete_levels
     # accelerations; speed: a speed command in [0, max_speed_command], which the AV tracks every
-    # SUMO step with (command - speed) / speed_tracking_s, bounded by max_accel (then the fail-safe)
+    # SUMO step with (command - speed) / speed_tracking_s, bounded by max_accel (then the fail-safe);
+    # speed_offset: the same tracking of the command "the AV's own average speed (over
+    # observe_speed_average_s, which must be > 0) + the action", the action in
+    # [-max_speed_offset, max_speed_offset]: the structure of PI with saturation's target
     action: str = "continuous"
     max_speed_command: float = 15.0  # m/s, action=speed only
+    max_speed_offset: float = 1.0  # m/s, action=speed_offset only
     speed_tracking_s: float = 1.0  # s, action=speed only
     discrete_levels: int = 2  # evenly spaced in [-max_accel, max_accel]; 2 is the seed's {-max_accel, +max_accel}
     max_accel: float = 1.0  # m/s^2, bound of the AV action
@@ -69,7 +73,7 @@ class RingConfig:
     human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
 
 
-ACTION_KINDS = ("continuous", "discrete", "speed")
+ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset")
 FAILSAFES = ("time_headway", "seed", "off")
 
 
@@ -109,7 +113,13 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("av_min_time_headway", f"must be >= 0 s (got {cfg.av_min_time_headway})")
     if not cfg.observe_speed_average_s >= 0:
         raise ConfigError("observe_speed_average_s", f"must be >= 0 s (0: off; got {cfg.observe_speed_average_s})")
-    for key in ("max_speed_command", "speed_tracking_s"):
+    if cfg.action == "speed_offset" and not cfg.observe_speed_average_s > 0:
+        raise ConfigError(
+            "observe_speed_average_s",
+            f"must be > 0 s with action=speed_offset: the command is that average + the action "
+            f"(got {cfg.observe_speed_average_s})",
+        )
+    for key in ("max_speed_command", "max_speed_offset", "speed_tracking_s"):
         if not getattr(cfg, key) > 0:
             raise ConfigError(key, f"must be > 0 (got {getattr(cfg, key)})")
     if cfg.action_repeat < 1:

@@ -98,12 +98,16 @@ class RingTask:
             high=np.array([v_hi] * n + [gap_hi] * n, np.float32),
             dtype=np.float32,
         )
-        self.speed_action = cfg.action == "speed"  # read every SUMO step
+        self.speed_action = cfg.action in ("speed", "speed_offset")  # read every SUMO step
+        self.offset_action = cfg.action == "speed_offset"
         if cfg.action == "discrete":
             self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
             self.accel_levels = np.linspace(-cfg.max_accel, cfg.max_accel, cfg.discrete_levels)
         elif cfg.action == "speed":
             self.action_space = spaces.Box(0.0, cfg.max_speed_command, shape=(1,), dtype=np.float32)
+        elif cfg.action == "speed_offset":
+            top = cfg.max_speed_offset
+            self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
         else:
             self.action_space = spaces.Box(-cfg.max_accel, cfg.max_accel, shape=(1,), dtype=np.float32)
 
@@ -152,7 +156,10 @@ class RingTask:
         rings = self.rings
         total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
-            commanded = self._tracking_accel(decided) if self.speed_action else decided
+            if self.speed_action:
+                commanded = self._tracking_accel(decided + self.speed_averages if self.offset_action else decided)
+            else:
+                commanded = decided
             state = self.sim.step(commanded)
             applied = self.sim.last_av_accel
             self.steps += 1
@@ -171,8 +178,8 @@ class RingTask:
         return state, total / count, crashed, truncated, applied
 
     def decode_action(self, action: Any) -> float:
-        """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s); raise on an
-        action outside the action space."""
+        """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s; speed_offset:
+        the offset in m/s); raise on an action outside the action space."""
         bound = self.cfg.max_accel
         if self.cfg.action == "speed":
             top = self.cfg.max_speed_command
@@ -180,6 +187,15 @@ class RingTask:
             if speed.size != 1 or not np.isfinite(speed[0]) or not -1e-6 <= speed[0] <= top * (1 + 1e-6):
                 raise ValueError(f"action: speed command must be one number in [0, {top}] m/s, got {action!r}")
             return float(speed[0])
+        if self.cfg.action == "speed_offset":
+            top = self.cfg.max_speed_offset
+            offset = np.asarray(action, dtype=float).reshape(-1)
+            if offset.size != 1 or not np.isfinite(offset[0]) or abs(offset[0]) > top * (1 + 1e-6):
+                raise ValueError(
+                    f"action: speed offset must be one number in [-{top}, {top}] m/s (added to the AV's average "
+                    f"speed), got {action!r}"
+                )
+            return float(offset[0])
         if self.cfg.action == "discrete":
             index = np.asarray(action).reshape(-1)
             levels = self.cfg.discrete_levels
@@ -195,7 +211,7 @@ class RingTask:
         return float(value[0])
 
     def _tracking_accel(self, speed_commands: np.ndarray) -> np.ndarray:
-        """action=speed: the acceleration that closes the gap to each AV's speed command."""
+        """action=speed (and speed_offset): the acceleration that closes the gap to each AV's speed command."""
         cfg = self.cfg
         speeds = self.sim.state.speeds[self.av_slots]
         return np.clip((speed_commands - speeds) / cfg.speed_tracking_s, -cfg.max_accel, cfg.max_accel)

@@ -39,14 +39,17 @@ rows:
     label: PPO, untrained
     kind: untrained
     name: ppo
-    overrides: ["env.observe_density=true", "algo.init_policy_scale=0.01"]   # the PPO row's network
+    overrides: ["env.observe_density=true", "env.action_repeat=5", "algo.init_policy_scale=0.01"]   # the PPO row's network
   ppo:
     label: PPO
     kind: learner
     name: ppo
-    frames: 160000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "algo.anneal_lr=true", "algo.init_policy_scale=0.01"]
-    note: "160k frames (seed: 1M), MLP (64, 64), lr 1e-4 annealed to 0 (seed: (512, 512, 512), 1e-6), the mean gap observed"
+    frames: 120000  # decisions, one every 0.5 s (600k SUMO steps)
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
+                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
+                "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
+                "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "120k decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135 (seed: (512, 512, 512), 1e-6), the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
@@ -73,6 +76,7 @@ rows:
     kind: untrained
     name: shared_ppo
     env: ring_multi
+    overrides: ["env.observe_density=true", "env.action_repeat=5", "algo.init_policy_scale=0.01"]   # the shared PPO row's network
   untrained_vdn_3:
     label: 3 AVs, VDN, untrained
     kind: untrained
@@ -83,17 +87,23 @@ rows:
     kind: learner
     name: shared_ppo
     env: ring_multi
-    frames: 480000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
-    note: "480k frames (seed: 1M), MLP (64, 64)"
+    frames: 120000  # team decisions, one every 0.5 s (360k agent steps)
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
+                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
+                "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
+                "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "120k team decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   independent_ppo_3:
     label: 3 AVs, independent PPO
     kind: learner
     name: independent_ppo
     env: ring_multi
-    frames: 480000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
-    note: "480k frames (seed: 1M), MLP (64, 64)"
+    frames: 120000  # team decisions, one every 0.5 s (360k agent steps)
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
+                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
+                "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
+                "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "120k team decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   vdn_3:
     label: 3 AVs, VDN
     kind: learner
