@@ -38,7 +38,7 @@ class ResidualRingEnv(gym.Wrapper):
         super().__init__(RingEnv(replace(cfg, action_repeat=1)))
         self._cfg, self._make_base, self._repeat, self._gain = cfg, make_base, cfg.action_repeat, gain
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
-        self._base = make_base()
+        self._base: Policy | None = None  # built afresh at each reset
         self._obs: np.ndarray | None = None
 
     @property
@@ -53,7 +53,7 @@ class ResidualRingEnv(gym.Wrapper):
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        if self._obs is None:
+        if self._obs is None or self._base is None:
             raise RuntimeError("step before reset")
         bound = self._cfg.max_accel
         residual = np.asarray(action, dtype=float).reshape(-1)
