@@ -11,9 +11,12 @@ import pytest
 os.environ.setdefault("TMARL_CACHE", os.path.join(tempfile.gettempdir(), "tmarl-test-cache"))
 
 
-def _run_cli(module: str, *args: str, cwd: str | Path | None = None) -> subprocess.CompletedProcess:
+def _run_cli(
+    module: str, *args: str, cwd: str | Path | None = None, timeout_s: float = 600
+) -> subprocess.CompletedProcess:
     """``python -m module args...`` in a fresh process, as a user runs it; output captured."""
-    return subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+    command = [sys.executable, "-m", module, *args]
+    return subprocess.run(command, capture_output=True, text=True, cwd=cwd, timeout=timeout_s)
 
 
 @pytest.fixture(scope="session")
