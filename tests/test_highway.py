@@ -168,6 +168,36 @@ def test_both_backends_observe_the_same_features():
     assert np.abs(sumo[same_lane][:, speeds] - hwe[same_lane][:, speeds]).max() <= 1.0  # m/s (velocity is rounded)
 
 
+def nearest_by_sorting(xs, speeds, lanes, k, lane, length, reach):
+    """The neighbour search as its definition: sort lane ``lane``'s other rows by distance (a stable sort,
+    so on a tie the first row counts)."""
+    x, v = xs[k], speeds[k]
+    rows = [j for j in range(len(xs)) if lanes[j] == lane and j != k]
+    ahead = sorted((j for j in rows if xs[j] - x >= 0), key=lambda j: xs[j] - x)
+    behind = sorted((j for j in rows if xs[j] - x < 0), key=lambda j: x - xs[j])
+    gap_front, v_front, gap_back, v_back = reach, v, reach, v
+    if ahead and xs[ahead[0]] - length - x < reach:
+        gap_front, v_front = xs[ahead[0]] - length - x, speeds[ahead[0]]
+    if behind and x - length - xs[behind[0]] < reach:
+        gap_back, v_back = x - length - xs[behind[0]], speeds[behind[0]]
+    return max(gap_front, 0.0), v_front, max(gap_back, 0.0), v_back
+
+
+def test_neighbour_search_finds_the_nearest_vehicle_in_each_lane_ties_included():
+    from sumo_nets.highway.features import neighbours
+
+    rng = np.random.default_rng(0)
+    for trial in range(300):
+        n = int(rng.integers(1, 40))
+        grid = trial % 2 == 0  # positions on a 2.5 m grid: ties, and vehicles overlapping the agent
+        xs = (rng.choice(np.arange(0, 150, 2.5), n) if grid else rng.random(n) * 400).tolist()
+        speeds, lanes = (rng.random(n) * 22).tolist(), rng.integers(0, 2, n).tolist()
+        for k in range(min(n, 3)):
+            own, other = neighbours(xs, speeds, lanes, k, 5.0, 100.0)
+            assert own == pytest.approx(nearest_by_sorting(xs, speeds, lanes, k, lanes[k], 5.0, 100.0))
+            assert other == pytest.approx(nearest_by_sorting(xs, speeds, lanes, k, 1 - lanes[k], 5.0, 100.0))
+
+
 def test_normalised_observation_is_the_raw_features_scaled():
     observed = {}
     for normalise in (True, False):

@@ -17,23 +17,44 @@ from sumo_nets.highway.road import RoadState
 
 
 def neighbours(
-    xs: list[float], speeds: list[float], lanes: list[int], k: int, lane: int, length: float, reach: float
-) -> tuple[float, float, float, float]:
-    """(gap ahead, speed ahead, gap behind, speed behind) of row ``k`` in ``lane``, from the rows'
-    positions, speeds and lanes as plain lists (a Python pass over ~50 vehicles costs a fifth of
-    the numpy calls it replaces). On a tie the first row counts."""
-    x, v = xs[k], speeds[k]
-    front = back = -1
-    nearest_ahead, nearest_behind = math.inf, -math.inf
+    xs: list[float], speeds: list[float], lanes: list[int], k: int, length: float, reach: float
+) -> tuple[tuple[float, float, float, float], tuple[float, float, float, float]]:
+    """(gap ahead, speed ahead, gap behind, speed behind) of row ``k`` in its own lane, then in the
+    other lane, from the rows' positions, speeds and lanes as plain lists: one Python pass over
+    the ~50 rows serves both lanes (it costs a fifth of the numpy calls it replaces). On a tie the
+    first row counts."""
+    x, v, lane = xs[k], speeds[k], lanes[k]
+    other = 1 - lane
+    own_front = own_back = other_front = other_back = -1
+    own_ahead = other_ahead = math.inf
+    own_behind = other_behind = -math.inf
     for j, (xj, lane_j) in enumerate(zip(xs, lanes)):
-        if lane_j != lane or j == k:
-            continue
         dx = xj - x
-        if dx >= 0:
-            if dx < nearest_ahead:
-                nearest_ahead, front = dx, j
-        elif dx > nearest_behind:
-            nearest_behind, back = dx, j
+        if lane_j == lane:
+            if j == k:
+                continue
+            if dx >= 0:
+                if dx < own_ahead:
+                    own_ahead, own_front = dx, j
+            elif dx > own_behind:
+                own_behind, own_back = dx, j
+        elif lane_j == other:
+            if dx >= 0:
+                if dx < other_ahead:
+                    other_ahead, other_front = dx, j
+            elif dx > other_behind:
+                other_behind, other_back = dx, j
+    return (
+        _gaps(xs, speeds, x, v, own_front, own_back, length, reach),
+        _gaps(xs, speeds, x, v, other_front, other_back, length, reach),
+    )
+
+
+def _gaps(
+    xs: list[float], speeds: list[float], x: float, v: float, front: int, back: int, length: float, reach: float
+) -> tuple[float, float, float, float]:
+    """Bumper-to-bumper gaps to rows ``front`` and ``back`` (-1: none) and their speeds; beyond ``reach``,
+    or absent, a neighbour reads as ``reach`` away at the agent's own speed."""
     gap_front, v_front, gap_back, v_back = reach, v, reach, v
     if front >= 0 and xs[front] - length - x < reach:
         gap_front, v_front = xs[front] - length - x, speeds[front]
@@ -49,8 +70,9 @@ def agent_view(state: RoadState, k: int, cfg: HighwayConfig) -> tuple[np.ndarray
     """
     lane = int(state.lane[k])
     xs, speeds, lanes = state.x.tolist(), state.speed.tolist(), state.lane.tolist()
-    gf, v_front, gb, v_back = neighbours(xs, speeds, lanes, k, lane, cfg.vehicle_length, cfg.sensing_range)
-    ogf, ofv, ogb, obv = neighbours(xs, speeds, lanes, k, 1 - lane, cfg.vehicle_length, cfg.sensing_range)
+    own, other = neighbours(xs, speeds, lanes, k, cfg.vehicle_length, cfg.sensing_range)
+    gf, v_front, gb, v_back = own
+    ogf, ofv, ogb, obv = other
     velocity = float(min(max(round(speeds[k]), 0), cfg.max_speed))  # round() is half-to-even, as np.rint
     collision = float(state.ids[k] in state.collided)
     phi = np.array([lane + 1, velocity, gf, gb, collision, ogf, ogb, ofv, obv], dtype=np.float64)

@@ -28,7 +28,10 @@ class SumoHighway:
         self.cfg = cfg
         self._session = LibsumoSession(self)
         self._agents: list[str] = []
-        self._lanes: dict[str, int] = {}
+        self._lanes: tuple[list[str], list[int]] = ([], [])  # the last read's rows and their lanes
+        self._present: tuple[str, ...] | None = None  # SUMO's vehicle list at the last read
+        self._ids: list[str] = []  # the rows built from it
+        self._is_agent = np.zeros(0, dtype=bool)
         self._targets: dict[str, int] = {}
         self._draw: Callable[[], Driver] | None = None
         self.drivers: dict[str, Driver] = {}
@@ -101,7 +104,8 @@ class SumoHighway:
             vehicle.setLaneChangeMode(vid, NO_LANE_CHANGES)
         for place, driver in zip(vehicles, drivers, strict=True):
             self._configure(place.vid, driver)
-        self._lanes = {}
+        self._lanes = ([], [])
+        self._present = None
         return self._read(set())
 
     def step(self, commands: list[AgentCommand]) -> RoadState:
@@ -154,21 +158,40 @@ class SumoHighway:
         vehicle.setLaneChangeMode(vid, NO_LANE_CHANGES)
         self.drivers[vid] = driver
 
+    def _lane_changes(self, ids: list[str], lanes: list[int]) -> int:
+        """Environment vehicles whose lane differs from the last read's. Usually the same rows in the same
+        lanes: two list comparisons answer that, without a per-vehicle pass."""
+        previous_ids, previous_lanes = self._lanes
+        changes = 0
+        if ids != previous_ids or lanes != previous_lanes:
+            before = dict(zip(previous_ids, previous_lanes))
+            changes = sum(1 for v, lane in zip(ids, lanes) if v not in self._targets and before.get(v, lane) != lane)
+        self._lanes = (ids, lanes)
+        return changes
+
+    def _rows(self, present: tuple[str, ...]) -> list[str]:
+        """The vehicles in row order, agents first, then the others by id. Rebuilt only when SUMO's list
+        changes (a vehicle entered or left); between those steps every read returns the same list."""
+        if present != self._present:
+            here = set(present)
+            self._present = present
+            self._ids = [v for v in self._agents if v in here] + sorted(here.difference(self._agents))
+            self._is_agent = np.fromiter(map(self._targets.__contains__, self._ids), bool, len(self._ids))
+        return self._ids
+
     def _read(self, collided: set[str]) -> RoadState:
         vehicle = libsumo.vehicle
-        present = set(vehicle.getIDList())
-        ids = [v for v in self._agents if v in present] + sorted(present.difference(self._agents))
+        ids = self._rows(vehicle.getIDList())
         count = len(ids)
         lanes = list(map(vehicle.getLaneIndex, ids))  # map, not a comprehension: this runs per vehicle per step
-        changes = sum(1 for v, lane in zip(ids, lanes) if v not in self._targets and self._lanes.get(v, lane) != lane)
-        self._lanes = dict(zip(ids, lanes))
+        changes = self._lane_changes(ids, lanes)
         return RoadState(
             time=round(libsumo.simulation.getTime() - self._t0, 9),
             ids=ids,
             x=np.fromiter(map(vehicle.getLanePosition, ids), float, count),
             lane=np.array(lanes, dtype=np.int64),
             speed=np.fromiter(map(vehicle.getSpeed, ids), float, count),
-            is_agent=np.fromiter(map(self._targets.__contains__, ids), bool, count),
+            is_agent=self._is_agent.copy(),
             collided=collided,
             lane_changes=changes,
         )

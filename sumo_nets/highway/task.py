@@ -40,6 +40,8 @@ class HighwayTask:
         self.observation_space = spaces.Box(
             (low / self._scale).astype(np.float32), (high / self._scale).astype(np.float32), dtype=np.float32
         )
+        self._low = self.observation_space.low.astype(np.float64)
+        self._high = self.observation_space.high.astype(np.float64)
         n = cfg.num_agents
         self.state_space = spaces.Box(
             np.tile(self.observation_space.low, n), np.tile(self.observation_space.high, n), dtype=np.float32
@@ -71,6 +73,10 @@ class HighwayTask:
         self.env_lane_changes = 0
         self.accels = np.zeros(len(agents))
         self._to_pass = [self._ahead_of(k) for k in range(len(agents))]
+        self._passed_rows: list[str] | None = None
+        self._to_pass_mask: list[np.ndarray] = []
+        self._indexed_rows: list[str] | None = None
+        self._row_index = np.zeros(0, dtype=np.int64)
         views = self._views()
         return self._observe(views), self._infos(views)
 
@@ -127,26 +133,34 @@ class HighwayTask:
 
     def _passed(self, k: int) -> int:
         s = self.state
+        if s.ids is not self._passed_rows:  # the rows changed: which of them agent k has to pass
+            self._passed_rows = s.ids
+            self._to_pass_mask = [np.fromiter(map(p.__contains__, s.ids), bool, len(s.ids)) for p in self._to_pass]
         rear = s.x[k] - self.cfg.vehicle_length
-        to_pass = self._to_pass[k]
-        return sum(1 for vid, x in zip(s.ids, s.x.tolist()) if x < rear and vid in to_pass)
+        return int(np.count_nonzero(self._to_pass_mask[k] & (s.x < rear)))
 
     def _views(self) -> list[tuple[np.ndarray, float, float]]:
         return [agent_view(self.state, k, self.cfg) for k in range(len(self.agents))]
 
     def _observe(self, views: list[tuple[np.ndarray, float, float]]) -> np.ndarray:
         """The agents' observations; kept for ``global_state``, which PettingZoo asks for after every step."""
-        obs = np.stack([phi for phi, _, _ in views]) / self._scale
-        self._obs = np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
+        obs = np.array([phi for phi, _, _ in views])
+        obs /= self._scale
+        np.maximum(obs, self._low, out=obs)  # np.clip, without its dispatch overhead (this runs every step)
+        np.minimum(obs, self._high, out=obs)
+        self._obs = obs.astype(np.float32)
         return self._obs
 
     def _indices(self, ids: list[str]) -> np.ndarray:
         """Each vehicle's number in this episode, given in order of first appearance (info holds numbers only)."""
-        for vid in ids:
-            if vid not in self._vehicle_index:
-                self._vehicle_index[vid] = len(self.vehicle_names)
-                self.vehicle_names.append(vid)
-        return np.array([self._vehicle_index[vid] for vid in ids], dtype=np.int64)
+        if ids is not self._indexed_rows:
+            for vid in ids:
+                if vid not in self._vehicle_index:
+                    self._vehicle_index[vid] = len(self.vehicle_names)
+                    self.vehicle_names.append(vid)
+            self._indexed_rows = ids
+            self._row_index = np.array([self._vehicle_index[vid] for vid in ids], dtype=np.int64)
+        return self._row_index.copy()
 
     def _infos(self, views: list[tuple[np.ndarray, float, float]]) -> list[dict[str, Any]]:
         if not self.cfg.step_info:
