@@ -261,7 +261,7 @@ def test_finer_discrete_accelerations_through_config():
     env = tasks.make_env(env_cfg)
     try:
         assert env.action_space("av_0").n == 5
-        np.testing.assert_allclose(env.task.accel_levels, [-1.0, -0.5, 0.0, 0.5, 1.0])
+        np.testing.assert_allclose(env.task.action_levels, [-1.0, -0.5, 0.0, 0.5, 1.0])
         with pytest.raises(ValueError, match=r"integer in \[0, 4\]"):
             env.task.decode_action(5)
     finally:

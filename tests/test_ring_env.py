@@ -255,6 +255,31 @@ def test_a_speed_offset_is_tracked_on_top_of_the_avs_own_average_speed():
         RingEnv(action="speed_offset")
 
 
+def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():
+    discrete = RingEnv(
+        action="discrete_speed_offset", discrete_levels=5, observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=60.0
+    )
+    continuous = RingEnv(action="speed_offset", observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=60.0)
+    try:
+        assert discrete.action_space == gym.spaces.Discrete(5)
+        levels = [-1.0, -0.5, 0.0, 0.5, 1.0]
+        indices = [4, 4, 3, 0, 1, 2] * 20
+        first = discrete.reset(seed=2)[0]
+        assert np.array_equal(first, continuous.reset(seed=2)[0])
+        for index in indices:
+            a = discrete.step(index)
+            b = continuous.step(np.array([levels[index]], np.float32))
+            assert np.array_equal(a[0], b[0]) and a[1] == b[1]
+        for bad in (5, -1, 1.5):
+            with pytest.raises(ValueError, match=r"action: must be an integer in \[0, 4\] \(speed offsets"):
+                discrete.step(bad)
+    finally:
+        discrete.close()
+        continuous.close()
+    with pytest.raises(ConfigError, match="observe_speed_average_s: must be > 0 s with action=discrete_speed_offset"):
+        RingEnv(action="discrete_speed_offset")
+
+
 def test_observe_speed_average_remembers_the_avs_own_past_speeds():
     env = RingEnv(observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=40.0)
     try:

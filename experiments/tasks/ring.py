@@ -38,6 +38,7 @@ from experiments.tasks.ring_residual import ResidualRingEnv
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingConfig, RingEnv, RingVectorEnv, validate
+from sumo_nets.ring.config import DISCRETE_ACTION_KINDS
 
 
 @dataclass
@@ -236,7 +237,7 @@ class RingTask(Task):
         return RingVectorEnv(count, self.ring_config(cfg, **overrides))
 
     def offers(self, cfg: RingEnvSchema) -> frozenset[str]:
-        discrete = {caps.DISCRETE_ACTIONS} if cfg.action == "discrete" else set()
+        discrete = {caps.DISCRETE_ACTIONS} if cfg.action in DISCRETE_ACTION_KINDS else set()
         return frozenset({caps.ONE_AGENT, *discrete})
 
     def details(self, cfg: RingEnvSchema) -> dict[str, Any]:

@@ -15,6 +15,7 @@ from experiments.tasks.ring import RING_CONTROLLERS, RingEnvSchema, RingTask, ch
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingParallelEnv
+from sumo_nets.ring.config import DISCRETE_ACTION_KINDS
 
 CONTROLLERS = {
     **{name: per_agent(spec) for name, spec in RING_CONTROLLERS.items()},
@@ -37,7 +38,7 @@ class RingMultiTask(RingTask):
         return RingParallelEnv(self.ring_config(cfg, **overrides))
 
     def offers(self, cfg: RingEnvSchema) -> frozenset[str]:
-        discrete = {caps.DISCRETE_ACTIONS} if cfg.action == "discrete" else set()
+        discrete = {caps.DISCRETE_ACTIONS} if cfg.action in DISCRETE_ACTION_KINDS else set()
         return frozenset({caps.SEVERAL_AGENTS, caps.GLOBAL_STATE, *discrete})
 
 

@@ -35,12 +35,16 @@ class RingConfig:
     # SUMO step with (command - speed) / speed_tracking_s, bounded by max_accel (then the fail-safe);
     # speed_offset: the same tracking of the command "the AV's own average speed (over
     # observe_speed_average_s, which must be > 0) + the action", the action in
-    # [-max_speed_offset, max_speed_offset]: the structure of PI with saturation's target
+    # [-max_speed_offset, max_speed_offset]: the structure of PI with saturation's target;
+    # discrete_speed_offset: speed_offset with one of discrete_levels offsets, evenly spaced in
+    # that range (for the value-based learners)
     action: str = "continuous"
     max_speed_command: float = 15.0  # m/s, action=speed only
     max_speed_offset: float = 1.0  # m/s, action=speed_offset only
     speed_tracking_s: float = 1.0  # s, action=speed only
-    discrete_levels: int = 2  # evenly spaced in [-max_accel, max_accel]; 2 is the seed's {-max_accel, +max_accel}
+    # evenly spaced in [-max_accel, max_accel] (discrete_speed_offset: in [-max_speed_offset, max_speed_offset]);
+    # 2 is the seed's {-max_accel, +max_accel}
+    discrete_levels: int = 2
     max_accel: float = 1.0  # m/s^2, bound of the AV action
     action_repeat: int = 1  # SUMO steps per decision: the AVs decide every action_repeat * step_length s
     accel_penalty: float = 0.1  # alpha in r = mean speed - alpha * mean |a_AV|
@@ -73,7 +77,9 @@ class RingConfig:
     human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
 
 
-ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset")
+ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset", "discrete_speed_offset")
+DISCRETE_ACTION_KINDS = ("discrete", "discrete_speed_offset")
+SPEED_OFFSET_KINDS = ("speed_offset", "discrete_speed_offset")
 FAILSAFES = ("time_headway", "seed", "off")
 
 
@@ -113,10 +119,10 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError("av_min_time_headway", f"must be >= 0 s (got {cfg.av_min_time_headway})")
     if not cfg.observe_speed_average_s >= 0:
         raise ConfigError("observe_speed_average_s", f"must be >= 0 s (0: off; got {cfg.observe_speed_average_s})")
-    if cfg.action == "speed_offset" and not cfg.observe_speed_average_s > 0:
+    if cfg.action in SPEED_OFFSET_KINDS and not cfg.observe_speed_average_s > 0:
         raise ConfigError(
             "observe_speed_average_s",
-            f"must be > 0 s with action=speed_offset: the command is that average + the action "
+            f"must be > 0 s with action={cfg.action}: the command is that average + the action "
             f"(got {cfg.observe_speed_average_s})",
         )
     for key in ("max_speed_command", "max_speed_offset", "speed_tracking_s"):

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from sumo_nets.ring.config import RingConfig
+from sumo_nets.ring.config import DISCRETE_ACTION_KINDS, SPEED_OFFSET_KINDS, RingConfig
 from sumo_nets.ring.simulation import RingSimulation, RingState
 
 
@@ -98,11 +98,12 @@ class RingTask:
             high=np.array([v_hi] * n + [gap_hi] * n, np.float32),
             dtype=np.float32,
         )
-        self.speed_action = cfg.action in ("speed", "speed_offset")  # read every SUMO step
-        self.offset_action = cfg.action == "speed_offset"
-        if cfg.action == "discrete":
+        self.speed_action = cfg.action in ("speed", *SPEED_OFFSET_KINDS)  # read every SUMO step
+        self.offset_action = cfg.action in SPEED_OFFSET_KINDS
+        if cfg.action in DISCRETE_ACTION_KINDS:
             self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
-            self.accel_levels = np.linspace(-cfg.max_accel, cfg.max_accel, cfg.discrete_levels)
+            top = cfg.max_accel if cfg.action == "discrete" else cfg.max_speed_offset
+            self.action_levels = np.linspace(-top, top, cfg.discrete_levels)
         elif cfg.action == "speed":
             self.action_space = spaces.Box(0.0, cfg.max_speed_command, shape=(1,), dtype=np.float32)
         elif cfg.action == "speed_offset":
@@ -178,8 +179,8 @@ class RingTask:
         return state, total / count, crashed, truncated, applied
 
     def decode_action(self, action: Any) -> float:
-        """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s; speed_offset:
-        the offset in m/s); raise on an action outside the action space."""
+        """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s; speed_offset and
+        discrete_speed_offset: the offset in m/s); raise on an action outside the action space."""
         bound = self.cfg.max_accel
         if self.cfg.action == "speed":
             top = self.cfg.max_speed_command
@@ -196,15 +197,18 @@ class RingTask:
                     f"speed), got {action!r}"
                 )
             return float(offset[0])
-        if self.cfg.action == "discrete":
+        if self.cfg.action in DISCRETE_ACTION_KINDS:
             index = np.asarray(action).reshape(-1)
             levels = self.cfg.discrete_levels
             if index.size != 1 or index[0] not in range(levels):
-                raise ValueError(
-                    f"action: must be an integer in [0, {levels - 1}] (accelerations -{bound}..+{bound} m/s^2), "
-                    f"got {action!r}"
+                top = self.action_levels[-1]
+                meaning = (
+                    f"accelerations -{top}..+{top} m/s^2"
+                    if self.cfg.action == "discrete"
+                    else (f"speed offsets -{top}..+{top} m/s")
                 )
-            return float(self.accel_levels[int(index[0])])
+                raise ValueError(f"action: must be an integer in [0, {levels - 1}] ({meaning}), got {action!r}")
+            return float(self.action_levels[int(index[0])])
         value = np.asarray(action, dtype=float).reshape(-1)
         if value.size != 1 or not np.isfinite(value[0]) or abs(value[0]) > bound * (1 + 1e-6):
             raise ValueError(f"action: acceleration must be one number in [-{bound}, {bound}] m/s^2, got {action!r}")
