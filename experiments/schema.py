@@ -54,8 +54,10 @@ class TrainSchema:
     seed: int = 0
     resume: str | None = None  # a checkpoint to continue from
     eval_every: int = 20_000  # frames between evaluations (the curve)
-    eval_seeds: list[int] = field(default_factory=lambda: [1000])  # evaluation episodes' seeds
-    final_eval_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # for metrics.json
+    eval_seeds: list[int] = field(default_factory=lambda: [1000])  # the curve's and best.pt's (selection) seeds
+    # metrics.json's (reporting) seeds: apart from eval_seeds and from the seeds a run's training envs
+    # start from (seed, seed + 1, ... per env), as the ring benchmark's reporting seeds are
+    final_eval_seeds: list[int] = field(default_factory=lambda: [100, 101, 102])
     checkpoint_every: int = 50_000  # frames between periodic checkpoints
     progress: bool = True
     # End training at the first check (every callback: a learner's logged block) where the task
