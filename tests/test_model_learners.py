@@ -164,6 +164,7 @@ def test_cli_trains_fuzzy_q_to_convergence_and_evaluates_the_checkpoint(run_cli,
         "experiments.evaluate",
         "env=rendezvous",
         f"checkpoint={run}/checkpoints/last.pt",
+        "seed=100",  # seeds 100-102: train's final_eval_seeds
         "episodes=3",
         f"hydra.run.dir={tmp_path / 'eval'}",
     )

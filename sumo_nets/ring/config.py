@@ -40,7 +40,7 @@ class RingConfig:
     # that range (for the value-based learners)
     action: str = "continuous"
     max_speed_command: float = 15.0  # m/s, action=speed only
-    max_speed_offset: float = 1.0  # m/s, action=speed_offset only
+    max_speed_offset: float = 1.0  # m/s, action=speed_offset and discrete_speed_offset only
     speed_tracking_s: float = 1.0  # s, action=speed only
     # evenly spaced in [-max_accel, max_accel] (discrete_speed_offset: in [-max_speed_offset, max_speed_offset]);
     # 2 is the seed's {-max_accel, +max_accel}
