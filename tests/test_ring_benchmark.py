@@ -111,6 +111,26 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
         ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
         ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
         ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),
+        (
+            "experiments.benchmark",
+            [
+                "env=ring",
+                "~study.rows",
+                "+study.rows={c:{label:c,kind:constant,env_overrides:['env.action=discrete']}}",
+            ],
+            "error: env.action",
+        ),
+        (
+            "experiments.benchmark",
+            [
+                "env=ring",
+                "study.constant_offsets=[3.0]",
+                "~study.rows",
+                "+study.rows={c:{label:c,kind:constant,env_overrides:"
+                "['env.action=speed_offset','env.observe_speed_average_s=10']}}",
+            ],
+            "error: study.constant_offsets",
+        ),
     ],
 )
 def test_bad_benchmark_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
@@ -121,7 +141,9 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     rows = (
         "{fs:{label:FS,name:follower_stopper},oracle:{label:FS oracle,kind:follower_stopper_oracle},"
         "c:{label:best constant,kind:constant},u:{label:PPO untrained,kind:untrained,name:ppo,init_seeds:[0,1]},"
-        "c3:{label:3 AVs constant,kind:constant,env:ring_multi}}"
+        "c3:{label:3 AVs constant,kind:constant,env:ring_multi},"
+        "co3:{label:3 AVs offset,kind:constant,env:ring_multi,"
+        "env_overrides:['env.action=speed_offset','env.observe_speed_average_s=10']}}"
     )
     result = run_cli(
         "experiments.benchmark",
@@ -130,6 +152,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "study.eval_seeds=[100,101]",
         "study.selection_seeds=[1000]",
         "study.constant_accels=[0.05,1.0]",
+        "study.constant_offsets=[0.25,0.5]",
         "study.oracle_fractions=[0.9,1.0]",
         "study.protocol.override_s=60",
         "study.protocol.control_s=40",
@@ -140,7 +163,12 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     )
     assert result.returncode == 0, result.stderr
     text = (tmp_path / "results.md").read_text()
-    for line in ("| FS | 2 evaluation seeds |", "| PPO untrained, init 1 |", "| 3 AVs constant [accel +"):
+    for line in (
+        "| FS | 2 evaluation seeds |",
+        "| PPO untrained, init 1 |",
+        "| 3 AVs constant [accel +",
+        "| 3 AVs offset [offset +0.",
+    ):
         assert line in text, line
     assert "| FS oracle [U per length {230.0: " in text and "Total wall time" in text
     assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()

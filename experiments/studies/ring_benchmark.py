@@ -14,7 +14,9 @@ Rows (``study.rows``), each a ``kind``:
 
 - ``controller``: a hand-written controller (``name``, its config's ``overrides``);
 - ``constant``: ``controller=constant_accel`` with the best ``accel`` of ``study.constant_accels``
-  (by mean return over the lengths, on the selection seeds);
+  (by mean return over the lengths, on the selection seeds); on an env with ``env.action=speed_offset``
+  (``env_overrides``), ``controller=constant_offset`` with the best ``offset`` of ``study.constant_offsets``:
+  the trivial row of a learner that commands speed offsets;
 - ``follower_stopper_oracle``: FollowerStopper with U tuned per length on the selection seeds
   from ``study.oracle_fractions`` of the analytic equilibrium speed: it knows the length, an oracle;
 - ``untrained``: ``controller=untrained``: the learner ``name``'s initial network, one row entry
@@ -58,6 +60,7 @@ class BenchmarkRowSchema:
     name: str = ""  # the controller (controller rows) or the algo (untrained and learner rows)
     env: str = "ring"  # ring (one AV) or ring_multi (env.num_avs AVs, 3 by default)
     overrides: list[str] = field(default_factory=list)  # controller rows: controller.*; the others: train
+    env_overrides: list[str] = field(default_factory=list)  # controller and constant rows: env.* of their env
     init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
     frames: int = 0  # learner rows: training frames per seed
     note: str = ""  # what differs from the literature or the seed, printed in the row
@@ -72,6 +75,7 @@ class RingBenchmarkSchema:
     train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     failsafe: str = "time_headway"
     constant_accels: list[float] = field(default_factory=lambda: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0])
+    constant_offsets: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0])
     oracle_fractions: list[float] = field(default_factory=lambda: [0.85, 0.9, 0.95, 1.0])
     headway_length: float = 260.0
     parallel: int = 1  # training runs at once (Hydra's joblib launcher)
@@ -96,7 +100,18 @@ METRICS = (  # (key, what the table calls it, format)
 
 
 def env_overrides(row: Any, cfg: Any) -> list[str]:
-    return [f"env={row.env}", f"env.failsafe={cfg.failsafe}"]
+    return [f"env={row.env}", f"env.failsafe={cfg.failsafe}", *row.env_overrides]
+
+
+def constant_candidates(env: Any, cfg: Any) -> tuple[str, list[tuple[str, list[str]]]]:
+    """A constant row's sweep on its env: (the study key, [(controller, overrides)])."""
+    if env.action == "speed_offset":
+        return "study.constant_offsets", [("constant_offset", [f"controller.offset={u}"]) for u in cfg.constant_offsets]
+    if env.action == "continuous":
+        return "study.constant_accels", [("constant_accel", [f"controller.accel={a}"]) for a in cfg.constant_accels]
+    raise ConfigError(
+        "env.action", f"a constant row needs continuous (accelerations) or speed_offset (got {env.action})"
+    )
 
 
 def train_overrides(row: Any, cfg: Any) -> list[str]:
@@ -136,9 +151,11 @@ def check(table: DictConfig) -> None:
         if row.kind == "controller":
             configs.controller_config(controller_node(row.name, list(row.overrides)), task, env, key=f"{key}.name")
         if row.kind == "constant":
-            for accel in cfg.constant_accels:
-                node = controller_node("constant_accel", [f"controller.accel={accel}"])
-                configs.controller_config(node, task, env, key="study.constant_accels")
+            sweep, candidates = constant_candidates(env, cfg)
+            if not candidates:
+                raise ConfigError(sweep, "needs at least one value")
+            for name, overrides in candidates:
+                configs.controller_config(controller_node(name, overrides), task, env, key=sweep)
         if row.kind in ("untrained", "learner") and row.name not in LEARNERS:
             raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
         if row.kind == "untrained":
@@ -222,12 +239,15 @@ class Benchmark:
         return best
 
     def constant_row(self, key: str, row: Any) -> dict[str, Any]:
-        candidates = [("constant_accel", [f"controller.accel={a}"]) for a in self.cfg.constant_accels]
+        _, env = self.env_at(row, self.cfg.lengths[0])
+        sweep, candidates = constant_candidates(env, self.cfg)
         best = self.choose(row, candidates, list(self.cfg.lengths))["all"]
-        accel = self.cfg.constant_accels[best]
-        self.log(f"{key}: the best constant on the selection seeds is {accel:+g} m/s^2")
-        chosen = BenchmarkRowSchema(label=row.label, name="constant_accel", env=row.env, overrides=candidates[best][1])
-        return self.controller_row(key, chosen) | {"chosen": f"accel {accel:+g} m/s^2"}
+        name, overrides = candidates[best]
+        value = float(overrides[0].split("=")[1])
+        chosen_text = f"offset {value:+g} m/s" if name == "constant_offset" else f"accel {value:+g} m/s^2"
+        self.log(f"{key}: the best constant on the selection seeds is {chosen_text} (from {sweep})")
+        chosen = replace(row, kind="controller", name=name, overrides=overrides)
+        return self.controller_row(key, chosen) | {"chosen": chosen_text}
 
     def oracle_row(self, key: str, row: Any) -> dict[str, Any]:
         per_length, chosen = {}, {}

@@ -9,6 +9,7 @@ selection_seeds: [1000, 1001]
 train_seeds: [0, 1, 2]
 failsafe: time_headway
 constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
+constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]  # m/s, constant rows on env.action=speed_offset
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
 headway_length: 260
 protocol:
@@ -77,11 +78,18 @@ rows:
     name: shared_ppo
     env: ring_multi
     overrides: ["env.observe_density=true", "env.action_repeat=5", "algo.init_policy_scale=0.01"]   # the shared PPO row's network
+  constant_offset_3:
+    label: 3 AVs, best constant speed offset
+    kind: constant
+    env: ring_multi
+    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10"]   # VDN's and QMIX's action, continuous
   untrained_vdn_3:
     label: 3 AVs, VDN, untrained
     kind: untrained
     name: vdn
     env: ring_multi
+    overrides: ["env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
+                "env.action_repeat=5", "env.observe_density=true"]   # the VDN row's network
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
@@ -109,14 +117,20 @@ rows:
     kind: learner
     name: vdn
     env: ring_multi
-    frames: 200000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
-    note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"
+    frames: 60000  # team decisions, one every 0.5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true",
+                "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
+                "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
+                "algo.reward_center=true", "eval_every=10000"]
+    note: "60k team decisions every 0.5 s (seed: 1M steps of 0.1 s), GRU 64, TD(lambda), reward centering; 5 speed offsets -1..+1 m/s on the AV's 10 s mean speed (seed: 2 accelerations)"
   qmix_3:
     label: 3 AVs, QMIX
     kind: learner
     name: qmix
     env: ring_multi
-    frames: 200000
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true"]
-    note: "200k frames (seed: 1M), 3 accelerations (seed: 2)"
+    frames: 60000  # team decisions, one every 0.5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true",
+                "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
+                "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
+                "algo.reward_center=true", "eval_every=10000"]
+    note: "60k team decisions every 0.5 s (seed: 1M steps of 0.1 s), GRU 64, TD(lambda), reward centering; 5 speed offsets -1..+1 m/s on the AV's 10 s mean speed (seed: 2 accelerations)"
