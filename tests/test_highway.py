@@ -147,6 +147,17 @@ def test_sumo_vehicles_drive_with_their_drawn_v0_and_s0():
         env.close()
 
 
+def test_sumo_reads_use_libsumo_compiled_getters_and_fall_back_to_its_public_ones(monkeypatch):
+    import libsumo
+
+    from sumo_nets.highway import sumo_backend
+
+    for name in ("getLaneIndex", "getLanePosition", "getSpeed"):
+        assert sumo_backend._getter(name) is getattr(libsumo._libsumo, f"vehicle_{name}")
+        monkeypatch.delattr(libsumo._libsumo, f"vehicle_{name}")
+        assert sumo_backend._getter(name) == getattr(libsumo.vehicle, name)
+
+
 def test_both_backends_observe_the_same_features():
     policy = [ACCELERATE] * 15 + [SHIFT_LANE] + [DO_NOTHING] * 25 + [DECELERATE] * 10 + [DO_NOTHING] * 20
     observed = {}

@@ -16,6 +16,17 @@ from sumo_nets.highway.road import AgentCommand, RoadState
 from sumo_nets.highway.traffic import Driver, Placement
 from sumo_nets.session import LibsumoSession
 
+
+def _getter(name: str) -> Callable[[str], float]:
+    """libsumo's per-vehicle getter ``vehicle.<name>``, as its compiled function where libsumo exposes one.
+    The public ``libsumo.vehicle.getX`` is a Python wrapper around ``_libsumo.vehicle_getX``; the reads run
+    three times per vehicle per step, and the wrapper's frame is about a third of each call."""
+    compiled = getattr(getattr(libsumo, "_libsumo", None), f"vehicle_{name}", None)
+    return compiled if callable(compiled) else getattr(libsumo.vehicle, name)
+
+
+GET_LANE_INDEX, GET_LANE_POSITION, GET_SPEED = map(_getter, ("getLaneIndex", "getLanePosition", "getSpeed"))
+
 UNCHECKED_SPEED_MODE = 32  # a commanded speed is applied exactly, with no SUMO safety check
 NO_LANE_CHANGES = 0  # laneChangeMode: no change of SUMO's own; TraCI requests are obeyed regardless of others
 LANE_REQUEST_S = 1.0e6  # how long a lane request holds: until the agent asks for the other lane
@@ -183,14 +194,14 @@ class SumoHighway:
         vehicle = libsumo.vehicle
         ids = self._rows(vehicle.getIDList())
         count = len(ids)
-        lanes = list(map(vehicle.getLaneIndex, ids))  # map, not a comprehension: this runs per vehicle per step
+        lanes = list(map(GET_LANE_INDEX, ids))  # map, not a comprehension: this runs per vehicle per step
         changes = self._lane_changes(ids, lanes)
         return RoadState(
             time=round(libsumo.simulation.getTime() - self._t0, 9),
             ids=ids,
-            x=np.fromiter(map(vehicle.getLanePosition, ids), float, count),
+            x=np.fromiter(map(GET_LANE_POSITION, ids), float, count),
             lane=np.array(lanes, dtype=np.int64),
-            speed=np.fromiter(map(vehicle.getSpeed, ids), float, count),
+            speed=np.fromiter(map(GET_SPEED, ids), float, count),
             is_agent=self._is_agent.copy(),
             collided=collided,
             lane_changes=changes,
