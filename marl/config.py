@@ -103,6 +103,10 @@ class PPOConfig:
     # Multiply the policy's output layer by this at initialisation; 0.01 starts every agent near
     # the action 0 (Andrychowicz et al. 2021), instead of a random bias it may never unlearn.
     init_policy_scale: float = 1.0
+    # Continuous actions: the action the initial network commands (its output layer's bias), e.g. a
+    # trivial baseline's best constant to start from; with init_policy_scale=0.01 the observation barely
+    # moves it. None: the middle of the action range.
+    init_action: float | None = None
     anneal_lr: bool = False
 
     def validate(self, key: str = "algo") -> None:

@@ -20,7 +20,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from marl.envs import GROUP
-from marl.networks import scale_output_layer
+from marl.networks import refuse_init_action_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
 from marl.ppo import PPOLearner
 
 
@@ -70,6 +70,7 @@ class MultiAgentPPOLearner(PPOLearner):
             )
 
         if source.discrete:
+            refuse_init_action_on_discrete(cfg, source)
             head = net(source.action_spec.n)
             scale_output_layer(head, cfg.init_policy_scale)
             module = TensorDictModule(head, [obs_key], [(GROUP, "logits")])
@@ -86,6 +87,10 @@ class MultiAgentPPOLearner(PPOLearner):
             n_act = source.action_spec.shape[-1]
             head = net(n_act)
             scale_output_layer(head, cfg.init_policy_scale)
+            if cfg.init_action is not None:
+                set_output_bias(
+                    head, tanh_preimage(cfg.init_action, spec.space.low, spec.space.high, "algo.init_action")
+                )
             body = nn.Sequential(head, AgentScale(n, n_act, cfg.init_log_std, self.shared))
             module = TensorDictModule(body, [obs_key], [(GROUP, "loc"), (GROUP, "scale")])
             actor = ProbabilisticActor(

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import torch
 from torch import nn
 from torchrl.modules import MLP, MultiAgentMLP
 from torchrl.modules.models import DuelingMlpDQNet
+
+from controllers.errors import ConfigError
 
 
 def scale_output_layer(net: nn.Module, scale: float) -> None:
@@ -21,6 +26,32 @@ def scale_output_layer(net: nn.Module, scale: float) -> None:
         linear = [m for m in net.modules() if isinstance(m, nn.Linear)][-1]
         linear.weight.mul_(scale)
         linear.bias.mul_(scale)
+
+
+def set_output_bias(net: nn.Module, value: float) -> None:
+    """Set every bias of the last Linear layer of an MLP or a MultiAgentMLP to ``value``."""
+    with torch.no_grad():
+        if isinstance(net, MultiAgentMLP):
+            last = max(net.params.keys(), key=int)
+            net.params[last]["bias"].fill_(value)
+            return
+        [m for m in net.modules() if isinstance(m, nn.Linear)][-1].bias.fill_(value)
+
+
+def tanh_preimage(action: float, low: torch.Tensor, high: torch.Tensor, key: str) -> float:
+    """The pre-tanh location whose squashed value is ``action`` in [low, high] (TanhNormal's mean map);
+    ``action`` must lie strictly inside the bounds, or ConfigError naming ``key``."""
+    lo, hi = float(low.min()), float(high.max())
+    if float(low.max()) != lo or float(high.min()) != hi:
+        raise ConfigError(key, f"needs the same bounds on every action dimension (got {low} .. {high})")
+    if not lo < action < hi:
+        raise ConfigError(key, f"must be strictly inside the action bounds ({lo:g}, {hi:g}) (got {action})")
+    return math.atanh((2 * action - lo - hi) / (hi - lo))
+
+
+def refuse_init_action_on_discrete(cfg: Any, source: Any) -> None:
+    if cfg.init_action is not None:
+        raise ConfigError("algo.init_action", f"is for continuous actions; env={source.name} has discrete actions")
 
 
 def mlp(in_features: int, out_features: int, num_cells: list[int]) -> MLP:

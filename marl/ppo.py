@@ -20,7 +20,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from marl.learner import TorchRLLearner
-from marl.networks import mlp, scale_output_layer
+from marl.networks import mlp, refuse_init_action_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
 
 
 class PPOLearner(TorchRLLearner):
@@ -31,6 +31,7 @@ class PPOLearner(TorchRLLearner):
         cfg, spec = self.cfg, self.source.action_spec
         n_obs = self.source.observation_shape[-1]
         if self.source.discrete:
+            refuse_init_action_on_discrete(cfg, self.source)
             head = mlp(n_obs, spec.n, cfg.num_cells)
             scale_output_layer(head, cfg.init_policy_scale)
             logits = TensorDictModule(head, ["observation"], ["logits"])
@@ -45,6 +46,10 @@ class PPOLearner(TorchRLLearner):
             n_act = spec.shape[-1]
             head = mlp(n_obs, n_act, cfg.num_cells)
             scale_output_layer(head, cfg.init_policy_scale)
+            if cfg.init_action is not None:
+                set_output_bias(
+                    head, tanh_preimage(cfg.init_action, spec.space.low, spec.space.high, "algo.init_action")
+                )
             body = nn.Sequential(
                 head,
                 AddStateIndependentNormalScale(n_act, init_value=cfg.init_log_std),

@@ -162,3 +162,16 @@ def test_several_envs_per_worker_need_a_batch_that_splits_evenly():
     cfg = dataclasses.replace(ALGOS["ppo"], frames_per_batch=101)
     with pytest.raises(ValueError, match="multiple of collector.workers x envs_per_worker = 2"):
         make_learner(source_for("ring", "ppo"), cfg, CollectorConfig(envs_per_worker=2), seed=0)
+
+
+def test_ppo_init_action_starts_the_policy_at_that_action_and_refuses_one_outside_the_bounds():
+    from controllers.errors import ConfigError
+
+    cfg = dataclasses.replace(ALGOS["ppo"], init_policy_scale=0.01, init_action=0.5)
+    policy = make_learner(tasks.env_source(ring()), cfg, CollectorConfig(), seed=0).policy()
+    for obs in np.random.default_rng(0).uniform(0, 1, (5, 3)).astype(np.float32):
+        assert policy.act(obs) == pytest.approx([0.5], abs=0.02)
+    with pytest.raises(ConfigError, match=r"algo.init_action: must be strictly inside the action bounds \(-1, 1\)"):
+        make_learner(tasks.env_source(ring()), dataclasses.replace(cfg, init_action=1.0), CollectorConfig(), seed=0)
+    with pytest.raises(ConfigError, match="algo.init_action: is for continuous actions"):
+        make_learner(tasks.env_source(ring("discrete")), cfg, CollectorConfig(), seed=0)

@@ -1,5 +1,7 @@
 """The multi-agent learners (shared and independent PPO, VDN, QMIX) on the ring and on any shared-space ParallelEnv."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -312,3 +314,10 @@ def test_a_worker_steps_several_multi_agent_envs_as_one_batch():
     seen = []
     learner.train(400, [lambda lr, stats: seen.append(stats)])
     assert learner.frames_done == 400 and sum(s.get("episodes", 0) for s in seen) == 4
+
+
+def test_shared_ppo_init_action_starts_every_agent_at_that_action():
+    cfg = dataclasses.replace(ALGOS["shared_ppo"], init_policy_scale=0.01, init_action=-0.3)
+    policy = make_learner(tasks.env_source(ring_multi("shared_ppo")), cfg, CollectorConfig(), seed=0).policy()
+    actions = policy.act({agent: np.full(3, 0.5, np.float32) for agent in policy.agents})
+    assert np.concatenate(list(actions.values())) == pytest.approx([-0.3] * 3, abs=0.02)
