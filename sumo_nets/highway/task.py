@@ -96,6 +96,8 @@ class HighwayTask:
         return self._observe(views), rewards, terminated, truncated, self._infos(views)
 
     def decode_action(self, action: Any) -> int:
+        if type(action) is int and 0 <= action < len(ACTIONS):  # the common case, without numpy's overhead
+            return action
         index = np.asarray(action).reshape(-1)
         if index.size != 1 or index[0] not in range(len(ACTIONS)):
             raise ValueError(
