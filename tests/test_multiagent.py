@@ -321,3 +321,15 @@ def test_shared_ppo_init_action_starts_every_agent_at_that_action():
     policy = make_learner(tasks.env_source(ring_multi("shared_ppo")), cfg, CollectorConfig(), seed=0).policy()
     actions = policy.act({agent: np.full(3, 0.5, np.float32) for agent in policy.agents})
     assert np.concatenate(list(actions.values())) == pytest.approx([-0.3] * 3, abs=0.02)
+
+
+@pytest.mark.parametrize("algo", ["vdn", "qmix"])
+def test_two_collector_workers_give_the_same_network_for_the_same_seed(algo):
+    # Two processes race to the learner each batch; the result must not depend on which is first.
+    def run() -> list[torch.Tensor]:
+        learner = make_learner(tasks.env_source(ring_multi(algo)), ALGOS[algo], CollectorConfig(workers=2), seed=3)
+        learner.train(600)
+        return [p.detach().clone() for p in learner.loss.parameters()]
+
+    first, second = run(), run()
+    assert all(torch.equal(a, b) for a, b in zip(first, second, strict=True))

@@ -103,12 +103,31 @@ def env_overrides(row: Any, cfg: Any) -> list[str]:
     return [f"env={row.env}", f"env.failsafe={cfg.failsafe}", *row.env_overrides]
 
 
-def constant_candidates(env: Any, cfg: Any) -> tuple[str, list[tuple[str, list[str]]]]:
-    """A constant row's sweep on its env: (the study key, [(controller, overrides)])."""
+@dataclass(frozen=True)
+class ConstantSweep:
+    """A constant row's sweep on its env: the study key it comes from, the controller, the values."""
+
+    key: str
+    controller: str
+    parameter: str
+    values: list[float]
+
+    def overrides(self, value: float) -> list[str]:
+        return [f"controller.{self.parameter}={value}"]
+
+    def candidates(self) -> list[tuple[str, list[str]]]:
+        return [(self.controller, self.overrides(value)) for value in self.values]
+
+    def describe(self, value: float) -> str:
+        unit = "m/s" if self.parameter == "offset" else "m/s^2"
+        return f"{self.parameter} {value:+g} {unit}"
+
+
+def constant_sweep(env: Any, cfg: Any) -> ConstantSweep:
     if env.action == "speed_offset":
-        return "study.constant_offsets", [("constant_offset", [f"controller.offset={u}"]) for u in cfg.constant_offsets]
+        return ConstantSweep("study.constant_offsets", "constant_offset", "offset", list(cfg.constant_offsets))
     if env.action == "continuous":
-        return "study.constant_accels", [("constant_accel", [f"controller.accel={a}"]) for a in cfg.constant_accels]
+        return ConstantSweep("study.constant_accels", "constant_accel", "accel", list(cfg.constant_accels))
     raise ConfigError(
         "env.action", f"a constant row needs continuous (accelerations) or speed_offset (got {env.action})"
     )
@@ -151,11 +170,11 @@ def check(table: DictConfig) -> None:
         if row.kind == "controller":
             configs.controller_config(controller_node(row.name, list(row.overrides)), task, env, key=f"{key}.name")
         if row.kind == "constant":
-            sweep, candidates = constant_candidates(env, cfg)
-            if not candidates:
-                raise ConfigError(sweep, "needs at least one value")
-            for name, overrides in candidates:
-                configs.controller_config(controller_node(name, overrides), task, env, key=sweep)
+            sweep = constant_sweep(env, cfg)
+            if not sweep.values:
+                raise ConfigError(sweep.key, "needs at least one value")
+            for name, overrides in sweep.candidates():
+                configs.controller_config(controller_node(name, overrides), task, env, key=sweep.key)
         if row.kind in ("untrained", "learner") and row.name not in LEARNERS:
             raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
         if row.kind == "untrained":
@@ -240,13 +259,12 @@ class Benchmark:
 
     def constant_row(self, key: str, row: Any) -> dict[str, Any]:
         _, env = self.env_at(row, self.cfg.lengths[0])
-        sweep, candidates = constant_candidates(env, self.cfg)
-        best = self.choose(row, candidates, list(self.cfg.lengths))["all"]
-        name, overrides = candidates[best]
-        value = float(overrides[0].split("=")[1])
-        chosen_text = f"offset {value:+g} m/s" if name == "constant_offset" else f"accel {value:+g} m/s^2"
-        self.log(f"{key}: the best constant on the selection seeds is {chosen_text} (from {sweep})")
-        chosen = replace(row, kind="controller", name=name, overrides=overrides)
+        sweep = constant_sweep(env, self.cfg)
+        best = self.choose(row, sweep.candidates(), list(self.cfg.lengths))["all"]
+        value = sweep.values[best]
+        chosen_text = sweep.describe(value)
+        self.log(f"{key}: the best constant on the selection seeds is {chosen_text} (from {sweep.key})")
+        chosen = replace(row, kind="controller", name=sweep.controller, overrides=sweep.overrides(value))
         return self.controller_row(key, chosen) | {"chosen": chosen_text}
 
     def oracle_row(self, key: str, row: Any) -> dict[str, Any]:
