@@ -10,11 +10,35 @@ from __future__ import annotations
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
+
+from hydra import compose
+from omegaconf import OmegaConf
+
+IGNORED_KEYS = ("progress",)  # how a run reports, not what it trains
 
 
 def is_finished(folder: Path, checkpoint: str = "last") -> bool:
     """A run that wrote its metrics and the checkpoint is done; a rerun into the same folder reuses it."""
     return (folder / "metrics.json").exists() and (folder / "checkpoints" / f"{checkpoint}.pt").exists()
+
+
+def settings_that_differ(folder: Path, overrides: list[str]) -> list[str]:
+    """The keys where FOLDER's saved config differs from ``experiments.train OVERRIDES`` composed now,
+    as ``key: saved -> wanted`` (needs Hydra initialised, as inside an entry point)."""
+    saved = _flat(OmegaConf.to_container(OmegaConf.load(folder / ".hydra" / "config.yaml")))
+    wanted = _flat(OmegaConf.to_container(compose("train", overrides=overrides)))
+    keys = sorted((set(saved) | set(wanted)) - set(IGNORED_KEYS))
+    return [f"{k}: {saved.get(k)} -> {wanted.get(k)}" for k in keys if saved.get(k) != wanted.get(k)]
+
+
+def _flat(node: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(node, dict):
+        return {prefix: node}
+    out: dict[str, Any] = {}
+    for key, value in node.items():
+        out |= _flat(value, f"{prefix}.{key}" if prefix else str(key))
+    return out
 
 
 def _fail(log: Path, label: str, code: int) -> None:

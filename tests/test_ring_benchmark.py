@@ -1,9 +1,11 @@
 """The honest ring benchmark's parts: the safe fail-safe, the traffic metrics, the trivial baselines."""
 
 import json
+import subprocess
 
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 
 from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
 from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
@@ -174,3 +176,39 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()
     rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert set(rows_json["u"]["per_init"]) == {"0", "1"}
+
+
+def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of_the_same_settings(run_cli, tmp_path):
+    def benchmark(frames: int) -> subprocess.CompletedProcess:
+        row = (
+            f"{{p:{{label:PPO,kind:learner,name:ppo,frames:{frames},"
+            "overrides:['algo.frames_per_batch=200','algo.minibatch_size=100','env.warmup_s=5','eval_every=200']}}"
+        )
+        return run_cli(
+            "experiments.benchmark",
+            "env=ring",
+            "study.lengths=[230,260]",
+            "study.eval_seeds=[100]",
+            "study.selection_seeds=[1000]",
+            "study.train_seeds=[0]",
+            "study.protocol.override_s=20",
+            "study.protocol.control_s=20",
+            "study.protocol.window_s=10",
+            "~study.rows",
+            f"+study.rows={row}",
+            f"hydra.run.dir={tmp_path}",
+        )
+
+    first = benchmark(400)
+    assert first.returncode == 0, first.stderr
+    run = tmp_path / "runs" / "p" / "seed0"
+    saved = OmegaConf.load(run / ".hydra" / "config.yaml")
+    assert list(saved.env.eval_lengths) == [230.0, 260.0] and list(saved.eval_seeds) == [1000]
+    curve = json.loads((run / "curve.json").read_text())
+    assert curve and all(point["length"] == pytest.approx(245.0) for point in curve)  # the mean of both lengths
+    again = benchmark(400)
+    assert again.returncode == 0 and "p seed 0: reusing" in again.stdout + again.stderr
+    other = benchmark(600)
+    assert other.returncode == 2
+    assert other.stderr.startswith("error: study.rows.p: ") and "frames: 400 -> 600" in other.stderr
+    assert len(other.stderr.strip().splitlines()) == 1

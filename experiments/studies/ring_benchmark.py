@@ -6,9 +6,11 @@
 Every row is scored on the evaluation protocol (IDM for ``protocol.override_s``, then the row's
 policy for ``protocol.control_s``) at each length in ``study.lengths``, on ``study.eval_seeds``,
 under ``study.failsafe``. Seeds are disjoint: learners train on ``study.train_seeds`` (their
-environments' own streams), ``best.pt`` is chosen on ``study.selection_seeds`` (at 260 m, as
-``experiments.train`` evaluates), the constant's acceleration and the oracle FollowerStopper's
-desired speed are chosen on the selection seeds too, and only ``study.eval_seeds`` are reported.
+environments' own streams), ``best.pt`` is chosen on ``study.selection_seeds`` (averaged over
+``study.selection_lengths``, by default every length: ``env.eval_lengths`` in training), the
+constant's acceleration and the oracle FollowerStopper's desired speed are chosen on the
+selection seeds too, and only ``study.eval_seeds`` are reported. A rerun reuses a finished run
+only if it was trained with the same settings.
 
 Rows (``study.rows``), each a ``kind``:
 
@@ -72,6 +74,8 @@ class RingBenchmarkSchema:
     lengths: list[float] = field(default_factory=lambda: [220.0, 230.0, 240.0, 250.0, 260.0, 270.0])
     eval_seeds: list[int] = field(default_factory=lambda: [100, 101, 102, 103, 104])
     selection_seeds: list[int] = field(default_factory=lambda: [1000, 1001])
+    # the lengths best.pt is chosen at (training's evaluations average them); None: study.lengths
+    selection_lengths: list[float] | None = None
     train_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
     failsafe: str = "time_headway"
     constant_accels: list[float] = field(default_factory=lambda: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0])
@@ -131,6 +135,15 @@ def constant_sweep(env: Any, cfg: Any) -> ConstantSweep:
     raise ConfigError(
         "env.action", f"a constant row needs continuous (accelerations) or speed_offset (got {env.action})"
     )
+
+
+def selection_overrides(cfg: Any) -> list[str]:
+    """Training's evaluations (its curve and best.pt): the selection seeds at the selection lengths."""
+    lengths = cfg.selection_lengths if cfg.selection_lengths is not None else cfg.lengths
+    return [
+        f"eval_seeds=[{','.join(map(str, cfg.selection_seeds))}]",
+        f"env.eval_lengths=[{','.join(f'{float(length):g}' for length in lengths)}]",
+    ]
 
 
 def train_overrides(row: Any, cfg: Any) -> list[str]:
@@ -298,14 +311,20 @@ class Benchmark:
     def learner_row(self, key: str, row: Any) -> dict[str, Any]:
         folder = self.folder / "runs" / key
         seeds = list(self.cfg.train_seeds)
+        overrides = [*train_overrides(row, self.cfg), *selection_overrides(self.cfg)]
         for seed in seeds:
-            if subprocess_train.is_finished(folder / f"seed{seed}"):
-                self.log(f"{key} seed {seed}: reusing {folder / f'seed{seed}'}")
-        selection = f"eval_seeds=[{','.join(map(str, self.cfg.selection_seeds))}]"
+            run = folder / f"seed{seed}"
+            if subprocess_train.is_finished(run):
+                differ = subprocess_train.settings_that_differ(run, [*overrides, f"seed={seed}"])
+                if differ:
+                    raise ConfigError(
+                        f"study.rows.{key}",
+                        f"{run} was trained with other settings ({'; '.join(differ[:3])}); move it away or use "
+                        "another hydra.run.dir",
+                    )
+                self.log(f"{key} seed {seed}: reusing {run}")
         started = time.perf_counter()
-        trained = subprocess_train.sweep(
-            folder, [*train_overrides(row, self.cfg), selection], seeds, self.cfg.parallel, key
-        )
+        trained = subprocess_train.sweep(folder, overrides, seeds, self.cfg.parallel, key)
         if trained:
             self.log(
                 f"{key} seeds {trained}: trained {row.frames:,} frames each in {time.perf_counter() - started:.0f} s"

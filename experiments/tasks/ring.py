@@ -9,7 +9,7 @@ saturation. ``docs/tasks/ring.md`` has the MDP and every metric.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -48,6 +48,9 @@ class RingEnvSchema(RingConfig):
     # action is added to, every SUMO step (experiments.tasks.ring_residual); env=ring only
     residual: str = "none"
     residual_gain: float = 1.0  # m/s^2 per unit of the residual action in [-1, 1]
+    # ring lengths an evaluation scores at (every seed at each, averaged): with env.length_range,
+    # training's curve and best.pt then stand for the range, not one length; None: env.length
+    eval_lengths: list[float] | None = None
 
 
 @dataclass
@@ -220,7 +223,7 @@ class RingTask(Task):
             )
 
     def ring_config(self, cfg: RingEnvSchema, **overrides: Any) -> RingConfig:
-        return RingConfig(**(self.fields(cfg, drop=("name", "residual", "residual_gain")) | overrides))
+        return RingConfig(**(self.fields(cfg, drop=("name", "residual", "residual_gain", "eval_lengths")) | overrides))
 
     def make_env(self, cfg: RingEnvSchema, **overrides: Any) -> Any:
         ring = self.ring_config(cfg, **overrides)
@@ -259,7 +262,7 @@ class RingTask(Task):
 
     def describe_evaluation(self, cfg: Any, label: str, seeds: list[int], protocol: Any) -> str:
         return (
-            f"evaluating {label} on {self.name}: IDM for {protocol.override_s:g} s, "
+            f"evaluating {label} on {self.name}{lengths_text(cfg)}: IDM for {protocol.override_s:g} s, "
             f"then the policy for {protocol.control_s:g} s"
         )
 
@@ -279,10 +282,15 @@ class RingTask(Task):
 
     def score(self, cfg: Any, policy: Policy, seeds: list[int], protocol: Any, recorder: Any = None) -> Scored:
         runs, trajectory = [], None
-        for seed in seeds:
-            metrics, trajectory, sumocfg = self.episode(cfg, policy, seed, protocol, recorder)
-            runs.append(metrics | {"sumocfg": sumocfg})
-        return mean_metrics(runs), trajectory
+        for length in cfg.eval_lengths or [cfg.length]:
+            at_length = replace(cfg, length=float(length), eval_lengths=None)
+            for seed in seeds:
+                metrics, trajectory, sumocfg = self.episode(at_length, policy, seed, protocol, recorder)
+                runs.append(metrics | {"sumocfg": sumocfg})
+        scored = mean_metrics(runs)
+        if cfg.eval_lengths:
+            scored |= {"seeds": len(seeds), "eval_lengths": [float(length) for length in cfg.eval_lengths]}
+        return scored, trajectory
 
     def plots(self, trajectory: Trajectory, folder: Path, title: str) -> list[str]:
         title = f"{title}, L={trajectory.length:g} m"
@@ -339,8 +347,22 @@ class RingTask(Task):
 RESIDUAL_BASES = ("none", "idm", "follower_stopper", "pi_saturation")
 
 
+def lengths_text(cfg: RingEnvSchema) -> str:
+    if not cfg.eval_lengths:
+        return ""
+    return f" at {', '.join(f'{length:g}' for length in cfg.eval_lengths)} m (averaged)"
+
+
 def check_ring(cfg: RingEnvSchema) -> None:
     validate(cfg)
+    if cfg.eval_lengths is not None:
+        if not cfg.eval_lengths:
+            raise ConfigError("eval_lengths", "needs at least one ring length, or null for env.length")
+        for length in cfg.eval_lengths:
+            try:
+                validate(replace(cfg, length=float(length), length_range=None))
+            except ConfigError as error:
+                raise ConfigError("eval_lengths", f"{length:g} m: {error.problem}") from None
     if cfg.residual not in RESIDUAL_BASES:
         raise ConfigError("residual", f"must be one of {', '.join(RESIDUAL_BASES)} (got {cfg.residual!r})")
     if not cfg.residual_gain > 0 or not math.isfinite(cfg.residual_gain):
