@@ -2,7 +2,7 @@
 
     python -m experiments.curves                      # the default: Figs 3.3 and 3.4 of the thesis behind seed 004
     python -m experiments.curves env=cartpole algos=[dqn,ppo] seeds=[0,1]
-    python -m experiments.curves hydra.run.dir=DIR    # rerun into DIR: finished runs are reused
+    python -m experiments.curves hydra.run.dir=DIR    # rerun into DIR: finished runs of the same settings are reused
 
 Each (algorithm, seed) trains with ``python -m experiments.train`` in its own process: one
 Hydra sweep over the seeds per algorithm, on Hydra's joblib launcher, ``parallel`` at a time.
@@ -150,8 +150,9 @@ def job(cfg: DictConfig) -> None:
     for algo in cfg.algos:  # one Hydra sweep over the seeds per algorithm, on the joblib launcher
         runs = folder / "runs" / algo
         for seed in cfg.seeds:
-            if subprocess_train.is_finished(runs / f"seed{seed}"):
-                log(f"{algo} seed {seed}: reusing {runs / f'seed{seed}'}")
+            run = runs / f"seed{seed}"
+            if subprocess_train.reusable(run, [*train_overrides(cfg, algo), f"seed={seed}"], "algos"):
+                log(f"{algo} seed {seed}: reusing {run}")
         t0 = time.perf_counter()
         for seed in subprocess_train.sweep(runs, train_overrides(cfg, algo), list(cfg.seeds), cfg.parallel, algo):
             metrics = json.loads((runs / f"seed{seed}" / "metrics.json").read_text())

@@ -15,12 +15,29 @@ from typing import Any
 from hydra import compose
 from omegaconf import OmegaConf
 
+from controllers.errors import ConfigError
+
 IGNORED_KEYS = ("progress",)  # how a run reports, not what it trains
 
 
 def is_finished(folder: Path, checkpoint: str = "last") -> bool:
     """A run that wrote its metrics and the checkpoint is done; a rerun into the same folder reuses it."""
     return (folder / "metrics.json").exists() and (folder / "checkpoints" / f"{checkpoint}.pt").exists()
+
+
+def reusable(folder: Path, overrides: list[str], key: str, checkpoint: str = "last") -> bool:
+    """Whether FOLDER holds a finished run of ``experiments.train OVERRIDES`` to reuse. A finished run
+    trained with other settings is refused (ConfigError on ``key``) rather than reused or overwritten."""
+    if not is_finished(folder, checkpoint):
+        return False
+    differ = settings_that_differ(folder, overrides)
+    if differ:
+        raise ConfigError(
+            key,
+            f"{folder} was trained with other settings ({'; '.join(differ[:3])}); move it away or use another "
+            "hydra.run.dir",
+        )
+    return True
 
 
 def settings_that_differ(folder: Path, overrides: list[str]) -> list[str]:

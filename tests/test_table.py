@@ -34,16 +34,20 @@ DROP = [
 
 @pytest.mark.slow  # a whole study end to end: minutes on 2 cores (pytest -m slow)
 def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
-    result = run_cli(
-        "experiments.table",
-        "table=quick",
-        *DROP,
-        *SHORT,
-        "study.train_seeds=[0,1]",
-        "study.rows.vdn.frames=300",
-        "study.rows.vdn.overrides=['algo.frames_per_batch=100','algo.init_random_frames=100','algo.batch_size=4','env.warmup_s=5']",
-        f"hydra.run.dir={tmp_path}",
-    )
+    def table(frames: int):
+        return run_cli(
+            "experiments.table",
+            "table=quick",
+            *DROP,
+            *SHORT,
+            "study.train_seeds=[0,1]",
+            f"study.rows.vdn.frames={frames}",
+            "study.rows.vdn.overrides=['algo.frames_per_batch=100','algo.init_random_frames=100','algo.batch_size=4',"
+            "'env.warmup_s=5']",
+            f"hydra.run.dir={tmp_path}",
+        )
+
+    result = table(300)
     assert result.returncode == 0, result.stderr
     rows = list(csv.DictReader(open(tmp_path / "results.csv")))
     assert [r["row"] for r in rows] == list(KEEP)
@@ -56,10 +60,14 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     for row in KEEP:
         assert (tmp_path / "rows" / row / "space_time.png").exists()
     assert (tmp_path / "runs" / "vdn" / "seed1" / "checkpoints" / "best.pt").exists()
-    again = run_cli(
-        "experiments.table", "table=quick", *DROP, *SHORT, "study.train_seeds=[0,1]", f"hydra.run.dir={tmp_path}"
-    )
+    again = table(300)
     assert again.returncode == 0 and again.stdout.count("reusing") == 2  # finished runs are not trained again
+    other = table(400)  # a run of other settings is neither reused nor overwritten
+    assert (
+        other.returncode == 2
+        and other.stderr.startswith("error: study.rows.vdn: ")
+        and "frames: 300 -> 400" in other.stderr
+    )
 
 
 @pytest.mark.parametrize(

@@ -311,9 +311,6 @@ def train_learner(cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, folder
     """Train ``cfg.learner`` in its own process (reused when finished); returns its checkpoint."""
     run_dir = folder / "runs" / cfg.learner
     checkpoint = run_dir / "checkpoints" / f"{CHECKPOINT}.pt"
-    if subprocess_train.is_finished(run_dir, CHECKPOINT):
-        log(f"{cfg.learner}: reusing {run_dir}")
-        return checkpoint
     overrides = [
         *env_overrides(env_cfg),
         f"algo={cfg.learner}",
@@ -321,6 +318,9 @@ def train_learner(cfg: ConsensusStudySchema, env_cfg: ConsensusEnvSchema, folder
         f"seed={cfg.seed}",
         "final_eval_seeds=[0]",  # metrics.json only; the table scores the policy itself
     ]
+    if subprocess_train.reusable(run_dir, overrides, "study.learner", CHECKPOINT):
+        log(f"{cfg.learner}: reusing {run_dir}")
+        return checkpoint
     started = time.perf_counter()
     log(f"{cfg.learner}: training {cfg.learner_frames} frames into {run_dir} (log: train.log)")
     subprocess_train.train(run_dir, overrides, cfg.learner)

@@ -314,14 +314,7 @@ class Benchmark:
         overrides = [*train_overrides(row, self.cfg), *selection_overrides(self.cfg)]
         for seed in seeds:
             run = folder / f"seed{seed}"
-            if subprocess_train.is_finished(run):
-                differ = subprocess_train.settings_that_differ(run, [*overrides, f"seed={seed}"])
-                if differ:
-                    raise ConfigError(
-                        f"study.rows.{key}",
-                        f"{run} was trained with other settings ({'; '.join(differ[:3])}); move it away or use "
-                        "another hydra.run.dir",
-                    )
+            if subprocess_train.reusable(run, [*overrides, f"seed={seed}"], f"study.rows.{key}"):
                 self.log(f"{key} seed {seed}: reusing {run}")
         started = time.perf_counter()
         trained = subprocess_train.sweep(folder, overrides, seeds, self.cfg.parallel, key)

@@ -2,7 +2,7 @@
 
     python -m experiments.table                  # the full profile (docs/results/ring.md: the latest table)
     python -m experiments.table table=quick      # small budgets, for smoke use (<= 10 minutes)
-    python -m experiments.table hydra.run.dir=DIR   # rerun into DIR: finished training runs are reused
+    python -m experiments.table hydra.run.dir=DIR   # rerun into DIR: finished runs of the same settings are reused
 
 Rows: the analytic equilibrium speed; IDM only, FollowerStopper and PI with saturation on the
 1-AV ring (deterministic controllers: over the evaluation seeds); the trivial rows (constant
@@ -153,14 +153,15 @@ class Table:
         """Every training seed, each in its own process (one Hydra sweep), ``parallel`` at a time; reused when
         finished. Returns the row's runs folder (``seed<k>/`` in it)."""
         folder = self.folder / "runs" / name
-        for seed in self.cfg.train_seeds:
-            if subprocess_train.is_finished(folder / f"seed{seed}", self.cfg.checkpoint):
-                self.log(f"{name} seed {seed}: reusing {folder / f'seed{seed}'}")
-        started = time.perf_counter()
         overrides = [
             *train_overrides(row, self.cfg),
             f"final_eval_seeds=[{','.join(str(s) for s in self.eval_seeds)}]",  # metrics.json: the last policy
         ]
+        for seed in self.cfg.train_seeds:
+            run = folder / f"seed{seed}"
+            if subprocess_train.reusable(run, [*overrides, f"seed={seed}"], f"study.rows.{name}", self.cfg.checkpoint):
+                self.log(f"{name} seed {seed}: reusing {run}")
+        started = time.perf_counter()
         trained = subprocess_train.sweep(folder, overrides, list(self.cfg.train_seeds), self.cfg.parallel, name)
         if trained:
             self.log(
