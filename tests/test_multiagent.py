@@ -326,10 +326,12 @@ def test_shared_ppo_init_action_starts_every_agent_at_that_action():
 @pytest.mark.parametrize("algo", ["vdn", "qmix"])
 def test_two_collector_workers_give_the_same_network_for_the_same_seed(algo):
     # Two processes race to the learner each batch; the result must not depend on which is first.
-    def run() -> list[torch.Tensor]:
+    def run() -> tuple[list[torch.Tensor], list[torch.Tensor]]:
         learner = make_learner(tasks.env_source(ring_multi(algo)), ALGOS[algo], CollectorConfig(workers=2), seed=3)
+        initial = [p.detach().clone() for p in learner.loss.parameters()]
         learner.train(600)
-        return [p.detach().clone() for p in learner.loss.parameters()]
+        return initial, [p.detach().clone() for p in learner.loss.parameters()]
 
-    first, second = run(), run()
+    (initial, first), (_, second) = run(), run()
+    assert not all(torch.equal(a, b) for a, b in zip(initial, first, strict=True)), "training must move the network"
     assert all(torch.equal(a, b) for a, b in zip(first, second, strict=True))
