@@ -31,11 +31,11 @@ from typing import Any
 
 from hydra import compose
 from omegaconf import DictConfig, OmegaConf
-from pettingzoo import ParallelEnv
 
 from controllers.errors import ConfigError
 from experiments import configs
 from experiments.cli import output_dir, run
+from experiments.env_rate import env_frames_per_second, env_frames_per_second_at_once
 from marl import LEARNERS, CollectorConfig, caps, make_learner
 from marl.learner import StopTraining
 
@@ -87,34 +87,6 @@ def frames_per_second(
     learner.train(10**12, [clock])
     (t0, f0), (t1, f1) = marks[0], marks[-1]
     return (f1 - f0) / (t1 - t0)
-
-
-def env_frames_per_second(cfg: DictConfig, seconds: float, seed: int) -> float:
-    """The training env itself, stepped with random actions, resets included, in this process."""
-    task, env_cfg = configs.env_config(cfg.env)
-    env = task.make_env(env_cfg, **task.learner_env_overrides)
-    several = isinstance(env, ParallelEnv)
-    try:
-        frames, episode = 0, 0
-        start = time.perf_counter()
-        env.reset(seed=seed)
-        spaces = {a: env.action_space(a) for a in env.possible_agents} if several else {None: env.action_space}
-        for k, space in enumerate(spaces.values()):
-            space.seed(seed + k)
-        while frames == 0 or time.perf_counter() - start < seconds:
-            if several:
-                _, _, terminated, truncated, _ = env.step({a: s.sample() for a, s in spaces.items()})
-                done = any(terminated.values()) or any(truncated.values())
-            else:
-                _, _, term, trunc, _ = env.step(spaces[None].sample())
-                done = term or trunc
-            frames += 1
-            if done:
-                episode += 1
-                env.reset(seed=seed + episode)
-        return frames / (time.perf_counter() - start)
-    finally:
-        env.close()
 
 
 def sb3_ppo_frames_per_second(
@@ -184,16 +156,30 @@ def job(cfg: DictConfig) -> None:
     started = time.perf_counter()
     train_cfgs = {algo: train_config(cfg, algo) for algo in cfg.algos}  # inside Hydra: compose needs no init
     # The envs' own rates first, on a quiet machine: a cell's worker processes may take a moment to exit.
+    # With several workers, also the env alone in that many processes at once: the machine's own
+    # ceiling for "N workers ÷ 1 worker", whatever the learner does.
     env_rates: dict[str, float] = {}
+    at_once: dict[str, list[float]] = {}
+    processes = cfg.workers[-1]
     for algo, train_cfg in train_cfgs.items():
         key = env_key(train_cfg)
         if key not in env_rates:
-            env_rates[key] = env_frames_per_second(train_cfg, cfg.env_seconds, cfg.seed)
+            env_rates[key] = env_frames_per_second(train_cfg.env, cfg.env_seconds, cfg.seed)
             print(f"  env={train_cfg.env.name} ({algo}'s config) itself: {env_rates[key]:8.0f} frames/s", flush=True)
+            if processes > 1:
+                at_once[key] = env_frames_per_second_at_once(train_cfg.env, processes, cfg.env_seconds, cfg.seed)
+                print(
+                    f"  the same env in {processes} processes at once: "
+                    f"{' + '.join(f'{rate:.0f}' for rate in at_once[key])} = {sum(at_once[key]):.0f} frames/s, "
+                    f"{sum(at_once[key]) / env_rates[key]:.2f}x one process",
+                    flush=True,
+                )
     rows: dict[str, dict[str, Any]] = {}
     for algo, train_cfg in train_cfgs.items():
         key = env_key(train_cfg)
         row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
+        if key in at_once:
+            row["env_frames_per_s_at_once"] = at_once[key]
         for workers, envs in layouts(cfg, algo):
             cell_start = time.perf_counter()
             fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env)
@@ -242,14 +228,19 @@ def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: dict[str,
     names = [cell_name(w, k) for w, k in layouts(cfg)]
     first, last = cell_name(cfg.workers[0], 1), cell_name(cfg.workers[-1], 1)
     fastest = "best ÷ env"
-    print(f"\n| algo | env | env frames/s | {' | '.join(names)} | {first} ÷ env | {fastest} | {last} ÷ {first} |")
-    print("|---|---|---|" + "---|" * (len(names) + 3))
+    ceiling = f" env in {cfg.workers[-1]} processes ÷ 1 |" if cfg.workers[-1] > 1 else ""
+    print(
+        f"\n| algo | env | env frames/s | {' | '.join(names)} | {first} ÷ env | {fastest} | {last} ÷ {first} |{ceiling}"
+    )
+    print("|---|---|---|" + "---|" * (len(names) + 3 + bool(ceiling)))
     for algo, row in rows.items():
         cells, env_rate = row["cells"], row["env_frames_per_s"]
         values = " | ".join(f"{cells[name]:.0f}" if name in cells else "" for name in names)
         ratios = (
             f"{cells[first] / env_rate:.2f} | {max(cells.values()) / env_rate:.2f} | {cells[last] / cells[first]:.2f}x"
         )
+        if ceiling:
+            ratios += f" | {sum(row['env_frames_per_s_at_once']) / env_rate:.2f}x"
         print(f"| {algo} | {row['env']} | {env_rate:.0f} | {values} | {ratios} |")
     if sb3 and "ppo" in rows:
         cells = rows["ppo"]["cells"]

@@ -59,3 +59,30 @@ def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, m
     assert one["frames_per_s"] > 0 and two["frames_per_s"] > 0
     assert "tmarl PPO / SB3 on the same envs" in result.stdout and "1 worker x 2 envs" in result.stdout
     assert not list(scratch.glob("SB3-*")), "the benchmark leaves nothing in the temp folder"
+
+
+def test_highway_bench_reports_the_best_of_alternating_runs_and_the_ratio_to_highway_v0(run_cli, tmp_path):
+    result = run_cli("experiments.bench", "env=highway", "steps=300", "repeats=2", f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr
+    timed = json.loads((tmp_path / "bench.json").read_text())
+    runs = timed["runs_steps_per_s"]
+    assert {name: len(values) for name, values in runs.items()} == {"sumo": 2, "highway_env": 2, "stock_highway_v0": 2}
+    for name in ("sumo", "highway_env", "stock_highway_v0"):
+        assert timed[name]["steps_per_s"] == max(runs[name]) > 0
+    ratio = timed["sumo"]["simulated_s_per_s"] / timed["stock_highway_v0"]["simulated_s_per_s"]
+    assert timed["ratio_sumo_over_highway_v0_simulated_s"] == pytest.approx(ratio)
+    assert f"ratio SUMO / highway-v0, simulated s per wall s: {ratio:.0f}x" in result.stdout
+    assert result.stdout.count("  run ") == 2
+
+
+def test_the_env_alone_in_two_processes_at_once_gives_each_its_own_rate():
+    from hydra import compose, initialize_config_module
+
+    from experiments import configs, schema
+    from experiments.env_rate import env_frames_per_second_at_once
+
+    schema.register(*configs.schemas())
+    with initialize_config_module("experiments.conf", version_base="1.3"):
+        cfg = compose("train", overrides=["env=ring", "algo=ppo", "env.warmup_s=1"])
+    rates = env_frames_per_second_at_once(cfg.env, 2, 1.0, 0)
+    assert len(rates) == 2 and all(rate > 100 for rate in rates)

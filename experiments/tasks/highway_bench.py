@@ -3,7 +3,9 @@
 Both run the same episodes (same seeds, so the same traffic) under the rule-based driver,
 with resets between episodes counted in the time. For reference, it also times highway-env's
 own ``highway-v0`` at its defaults (4 lanes, 50 vehicles, 15 Hz simulation, one decision per
-simulated second, random actions), the figure people usually quote for highway-env.
+simulated second, random actions), the figure people usually quote for highway-env. The three
+alternate ``repeats`` times and each reports its best run: this machine's wall clock moves by a
+third from one minute to the next, and a ratio of two single runs moved with it.
 """
 
 from __future__ import annotations
@@ -67,17 +69,46 @@ def bench_stock_highway_env(steps: int, seed: int) -> dict[str, Any]:
     }
 
 
+def stock_steps(cfg: DictConfig) -> int:
+    """highway-v0 steps per timed run: at 3-5 steps/s, 50 steps (the default) take 10-15 s,
+    long enough that one slow second on this machine does not move the reference much."""
+    return max(10, cfg.steps // 100)
+
+
+def best_of(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    return max(runs, key=lambda timed: timed["steps_per_s"])
+
+
 def run(road: HighwayConfig, cfg: DictConfig) -> dict[str, Any]:
+    reference = stock_steps(cfg)
     print(
         f"timing {cfg.steps} steps of env=highway ({road.traffic} traffic, {road.num_vehicles} vehicles, "
-        f"{road.step_length:g} s steps) on each backend, rule-based driver ..."
+        f"{road.step_length:g} s steps) on each backend, rule-based driver, and {reference} steps of highway-v0; "
+        f"best of {cfg.repeats} alternating runs ..."
     )
-    sumo = bench_backend(road, "sumo", cfg.steps, cfg.seed)
-    hwe = bench_backend(road, "highway_env", cfg.steps, cfg.seed)
-    stock_steps = max(10, cfg.steps // 200)
-    stock = bench_stock_highway_env(stock_steps, cfg.seed)
-    result = {"sumo": sumo, "highway_env": hwe, "ratio_sumo_over_highway_env": sumo["steps_per_s"] / hwe["steps_per_s"]}
-    result["stock_highway_v0"] = stock
+    sumo_runs, hwe_runs, stock_runs = [], [], []
+    for k in range(cfg.repeats):
+        sumo_runs.append(bench_backend(road, "sumo", cfg.steps, cfg.seed))
+        hwe_runs.append(bench_backend(road, "highway_env", cfg.steps, cfg.seed))
+        stock_runs.append(bench_stock_highway_env(reference, cfg.seed))
+        print(
+            f"  run {k + 1}/{cfg.repeats}: SUMO {sumo_runs[-1]['steps_per_s']:.0f}, highway-env backend "
+            f"{hwe_runs[-1]['steps_per_s']:.0f}, highway-v0 {stock_runs[-1]['steps_per_s']:.1f} steps/s",
+            flush=True,
+        )
+    sumo, hwe, stock = best_of(sumo_runs), best_of(hwe_runs), best_of(stock_runs)
+    result = {
+        "sumo": sumo,
+        "highway_env": hwe,
+        "stock_highway_v0": stock,
+        "runs_steps_per_s": {
+            "sumo": [timed["steps_per_s"] for timed in sumo_runs],
+            "highway_env": [timed["steps_per_s"] for timed in hwe_runs],
+            "stock_highway_v0": [timed["steps_per_s"] for timed in stock_runs],
+        },
+        "ratio_sumo_over_highway_env": sumo["steps_per_s"] / hwe["steps_per_s"],
+        "ratio_sumo_over_highway_v0_simulated_s": sumo["simulated_s_per_s"] / stock["simulated_s_per_s"],
+    }
     print(
         f"  SUMO backend           {sumo['steps_per_s']:9.0f} steps/s  ({sumo['simulated_s_per_s']:7.0f} simulated s/s)"
     )
@@ -86,15 +117,16 @@ def run(road: HighwayConfig, cfg: DictConfig) -> dict[str, Any]:
     )
     print(f"  ratio SUMO / highway-env {result['ratio_sumo_over_highway_env']:7.1f}")
     print(
-        f"  for reference, highway-env's own highway-v0 at its defaults ({stock['lanes']} lanes, "
-        f"{stock['vehicles']} vehicles, 1 s decisions, {stock_steps} steps): {stock['steps_per_s']:.1f} steps/s"
+        f"  highway-env's own highway-v0 at its defaults ({stock['lanes']} lanes, {stock['vehicles']} vehicles, "
+        f"1 s decisions): {stock['steps_per_s']:.1f} steps/s ({stock['simulated_s_per_s']:.1f} simulated s/s)"
     )
+    print(f"  ratio SUMO / highway-v0, simulated s per wall s: {result['ratio_sumo_over_highway_v0_simulated_s']:.0f}x")
     return result
 
 
 def scaling(road: HighwayConfig, cfg: DictConfig, vehicles: list[int]) -> list[dict[str, Any]]:
     """Both backends at each vehicle count (the road lengthened where the vehicles need it), and
-    highway-v0 at its own defaults as one reference point."""
+    highway-v0 at its own defaults as one reference point (the best of ``repeats`` runs)."""
     rows = []
     for n in vehicles:
         sized = replace(road, num_vehicles=n)
@@ -104,7 +136,7 @@ def scaling(road: HighwayConfig, cfg: DictConfig, vehicles: list[int]) -> list[d
             timed = bench_backend(sized, backend, steps, cfg.seed)
             rows.append({"series": label, "vehicles": n, "steps": steps} | timed)
             print(f"  {label:<20} {n:4d} vehicles  {timed['steps_per_s']:9.0f} steps/s", flush=True)
-    stock = bench_stock_highway_env(max(10, cfg.steps // 200), cfg.seed)
+    stock = best_of([bench_stock_highway_env(stock_steps(cfg), cfg.seed) for _ in range(cfg.repeats)])
     rows.append({"series": "highway-v0 (its defaults, 1 s steps)"} | stock)
     print(f"  highway-v0            {stock['vehicles']:4d} vehicles  {stock['steps_per_s']:9.1f} steps/s")
     return rows
