@@ -232,6 +232,23 @@ def test_observe_density_tells_the_policy_the_rings_mean_gap():
         env.close()
 
 
+def test_observe_time_tells_the_policy_how_much_of_the_controlled_phase_is_driven():
+    env = RingEnv(observe_time=True, observe_density=True, action_repeat=5, warmup_s=5.0, horizon_s=20.0)
+    try:
+        obs, _ = env.reset(seed=0)
+        assert obs.shape == (5,) and obs[4] == 0.0 and env.observation_space.contains(obs)
+        clock, done = [obs[4]], False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(np.array([0.0], np.float32))
+            clock.append(obs[4])
+            done = terminated or truncated
+        assert clock == pytest.approx([k / 40 for k in range(41)])  # 40 decisions of 0.5 s, then the horizon
+        obs, _ = env.reset(seed=1)
+        assert obs[4] == 0.0
+    finally:
+        env.close()
+
+
 def test_a_speed_offset_is_tracked_on_top_of_the_avs_own_average_speed():
     env = RingEnv(action="speed_offset", observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=60.0)
     try:

@@ -67,6 +67,10 @@ class RingConfig:
     # controlled time (scaled as the speeds are). PI with saturation drives on such a memory;
     # without it a policy sees only the present, and cannot tell a wave's trough from the mean.
     observe_speed_average_s: float = 0.0
+    # add the fraction of the controlled phase already driven (0 at reset, 1 at the horizon) to each
+    # AV's observation. The return sums a fixed horizon, so a state's value depends on the time
+    # left, and without the clock a policy cannot tell the first seconds of control from the last.
+    observe_time: bool = False
     # build step()'s info dicts; False: empty ones (training's envs, where nothing reads them)
     step_info: bool = True
     measure_fuel: bool = False  # read SUMO's fuel rate (default emission class) per vehicle and step into the state

@@ -29,10 +29,12 @@ def observe(
     cfg: RingConfig,
     av_lengths: Sequence[float],
     speed_averages: np.ndarray | None = None,
+    time_fraction: float | None = None,
 ) -> np.ndarray:
     """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale (and, with
     ``observe_density``, the mean gap of its ring, of length ``av_lengths[k]``, scaled the same
-    way; with ``speed_averages``, the AV's own average speed, scaled as the speeds are)."""
+    way; with ``speed_averages``, the AV's own average speed, scaled as the speeds are; with
+    ``time_fraction``, the fraction of the controlled phase driven)."""
     speeds, gaps = state.speeds.tolist(), state.gaps.tolist()  # floats: numpy is slow one element at a time
     speed_scale, gap_scale = cfg.obs_speed_scale, cfg.obs_gap_scale
     averages = [] if speed_averages is None else (speed_averages / speed_scale).tolist()
@@ -44,6 +46,8 @@ def observe(
             row.append(mean_gap(av_lengths[k], cfg))
         if averages:
             row.append(averages[k])
+        if time_fraction is not None:
+            row.append(time_fraction)
         rows.append(row)
     return np.array(rows, dtype=np.float32)
 
@@ -91,6 +95,9 @@ class RingTask:
         if self.average_rate:
             low.append(0.0)
             high.append(v_hi)
+        if cfg.observe_time:
+            low.append(0.0)
+            high.append(1.0)
         self.observation_space = spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
         n = cfg.num_vehicles
         self.state_space = spaces.Box(
@@ -248,7 +255,10 @@ class RingTask:
         return rounded if lo <= rounded <= hi else drawn
 
     def _observe(self, state: RingState) -> np.ndarray:
-        obs = observe(state, self.av_slots, self.sim._leader_list, self.cfg, self._av_lengths, self.speed_averages)
+        clock = self.steps / self.horizon_steps if self.cfg.observe_time else None
+        obs = observe(
+            state, self.av_slots, self.sim._leader_list, self.cfg, self._av_lengths, self.speed_averages, clock
+        )
         space = self.observation_space
         return np.minimum(np.maximum(obs, space.low, out=obs), space.high, out=obs)  # np.clip, without its overhead
 
