@@ -86,3 +86,23 @@ def test_the_env_alone_in_two_processes_at_once_gives_each_its_own_rate():
         cfg = compose("train", overrides=["env=ring", "algo=ppo", "env.warmup_s=1"])
     rates = env_frames_per_second_at_once(cfg.env, 2, 1.0, 0)
     assert len(rates) == 2 and all(rate > 100 for rate in rates)
+
+
+def test_the_training_table_sets_two_workers_beside_the_env_alone_in_two_processes(capsys):
+    from omegaconf import OmegaConf
+
+    from experiments.bench_train import print_table
+
+    cfg = OmegaConf.create({"workers": [1, 2], "envs_per_worker": [], "batched_algos": []})
+    rows = {
+        "dqn": {
+            "env": "ring",
+            "env_frames_per_s": 1000.0,
+            "env_frames_per_s_at_once": [990.0, 1010.0],
+            "cells": {"1 worker": 100.0, "2 workers": 150.0},
+        }
+    }
+    print_table(cfg, rows, {})
+    header, _, line = capsys.readouterr().out.strip().splitlines()
+    assert header.endswith("| 2 workers ÷ 1 worker | env in 2 processes ÷ 1 |")
+    assert line == "| dqn | ring | 1000 | 100 | 150 | 0.10 | 0.15 | 1.50x | 2.00x |"
