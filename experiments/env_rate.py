@@ -53,11 +53,11 @@ def env_frames_per_second(
         env.close()
 
 
+_START_S = 120.0  # for every process to import, build its env and reach the start line
+
+
 def _timed_in_child(env_cfg: Any, seconds: float, seed: int, barrier: Any, results: Any) -> None:
     results.put(env_frames_per_second(env_cfg, seconds, seed, ready=lambda: barrier.wait(timeout=_START_S)))
-
-
-_START_S = 120.0  # for every process to import, build its env and reach the start line
 
 
 def env_frames_per_second_at_once(env_node: DictConfig | Any, processes: int, seconds: float, seed: int) -> list[float]:

@@ -106,3 +106,16 @@ def test_the_training_table_sets_two_workers_beside_the_env_alone_in_two_process
     header, _, line = capsys.readouterr().out.strip().splitlines()
     assert header.endswith("| 2 workers ÷ 1 worker | env in 2 processes ÷ 1 |")
     assert line == "| dqn | ring | 1000 | 100 | 150 | 0.10 | 0.15 | 1.50x | 2.00x |"
+
+
+def test_highway_sweep_times_both_backends_and_highway_v0(run_cli, tmp_path):
+    args = ["env=highway", "scaling=true", "vehicles=[6]", "steps=200", "repeats=2", f"hydra.run.dir={tmp_path}"]
+    result = run_cli("experiments.bench", *args)
+    assert result.returncode == 0, result.stderr
+    rows = json.loads((tmp_path / "scaling.json").read_text())
+    assert [(r["series"], r["vehicles"]) for r in rows] == [
+        ("SUMO backend", 6),
+        ("highway-env backend", 6),
+        ("highway-v0 (its defaults, 1 s steps)", 50),
+    ]
+    assert all(r["steps_per_s"] > 0 for r in rows) and (tmp_path / "scaling.png").stat().st_size > 10_000

@@ -126,14 +126,14 @@ def run(road: HighwayConfig, cfg: DictConfig) -> dict[str, Any]:
 
 def scaling(road: HighwayConfig, cfg: DictConfig, vehicles: list[int]) -> list[dict[str, Any]]:
     """Both backends at each vehicle count (the road lengthened where the vehicles need it), and
-    highway-v0 at its own defaults as one reference point (the best of ``repeats`` runs)."""
+    highway-v0 at its own defaults as one reference point; every point the best of ``repeats`` runs."""
     rows = []
     for n in vehicles:
         sized = replace(road, num_vehicles=n)
         sized = replace(sized, length=max(road.length, float(math.ceil(min_length(sized) / 100) * 100)))
         steps = max(100, cfg.steps * max(road.num_vehicles, 1) // max(n, 1))
         for backend, label in (("sumo", "SUMO backend"), ("highway_env", "highway-env backend")):
-            timed = bench_backend(sized, backend, steps, cfg.seed)
+            timed = best_of([bench_backend(sized, backend, steps, cfg.seed) for _ in range(cfg.repeats)])
             rows.append({"series": label, "vehicles": n, "steps": steps} | timed)
             print(f"  {label:<20} {n:4d} vehicles  {timed['steps_per_s']:9.0f} steps/s", flush=True)
     stock = best_of([bench_stock_highway_env(stock_steps(cfg), cfg.seed) for _ in range(cfg.repeats)])
