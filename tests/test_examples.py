@@ -40,3 +40,11 @@ def test_profile_of_a_training_frame_names_every_part():
     assert result.returncode == 0, result.stderr
     for part in ("TorchRL wrapper step", "policy forward", "in-process collector, whole frame", "learner update"):
         assert part in result.stdout
+
+
+def test_profile_of_a_value_decomposition_update_times_the_step_and_the_bare_gru():
+    result = run("profile_value_decomposition_update.py", "--algo", "qmix", "--steps", "2", "--batches", "2")
+    assert result.returncode == 0, result.stderr
+    assert "qmix: " in result.stdout and "ms per gradient step (32 sequences of 10 frames, 3 agents" in result.stdout
+    for rows in (96, 192, 384):
+        assert f"bare GRU, {rows} sequences: " in result.stdout

@@ -110,6 +110,18 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
             ],
             "error: controller.offset",
         ),
+        (
+            "experiments.evaluate",
+            [
+                "env=ring",
+                "env.action=catch_up_gain",
+                "env.observe_speed_average_s=10",
+                "controller=constant_gain",
+                "controller.gain=2",
+            ],
+            "error: controller.gain",
+        ),
+        ("experiments.evaluate", ["env=ring", "controller=constant_gain"], "error: env.action"),
         ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
         ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
         ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),
@@ -133,6 +145,17 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
             ],
             "error: study.constant_offsets",
         ),
+        (
+            "experiments.benchmark",
+            [
+                "env=ring",
+                "study.constant_gains=[-0.5]",
+                "~study.rows",
+                "+study.rows={c:{label:c,kind:constant,env_overrides:"
+                "['env.action=catch_up_gain','env.observe_speed_average_s=10']}}",
+            ],
+            "error: study.constant_gains",
+        ),
     ],
 )
 def test_bad_benchmark_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
@@ -145,7 +168,9 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "c:{label:best constant,kind:constant},u:{label:PPO untrained,kind:untrained,name:ppo,init_seeds:[0,1]},"
         "c3:{label:3 AVs constant,kind:constant,env:ring_multi},"
         "co3:{label:3 AVs offset,kind:constant,env:ring_multi,"
-        "env_overrides:['env.action=speed_offset','env.observe_speed_average_s=10']}}"
+        "env_overrides:['env.action=speed_offset','env.observe_speed_average_s=10']},"
+        "cg:{label:catch-up gain,kind:constant,"
+        "env_overrides:['env.action=catch_up_gain','env.observe_speed_average_s=10']}}"
     )
     result = run_cli(
         "experiments.benchmark",
@@ -155,6 +180,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "study.selection_seeds=[1000]",
         "study.constant_accels=[0.05,1.0]",
         "study.constant_offsets=[0.25,0.5]",
+        "study.constant_gains=[0.5,1.0]",
         "study.oracle_fractions=[0.9,1.0]",
         "study.protocol.override_s=60",
         "study.protocol.control_s=40",
@@ -170,12 +196,15 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "| PPO untrained, init 1 |",
         "| 3 AVs constant [accel +",
         "| 3 AVs offset [offset +0.",
+        "| catch-up gain [gain +",
     ):
         assert line in text, line
     assert "| FS oracle [U per length {230.0: " in text and "Total wall time" in text
     assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()
     rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert set(rows_json["u"]["per_init"]) == {"0", "1"}
+    sweep = rows_json["cg"]["selection_returns"]  # what the constant's sweep saw, every value
+    assert set(sweep) == {"0.5", "1"} and rows_json["cg"]["chosen"] == f"gain +{max(sweep, key=sweep.get)} m/s"
 
 
 def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of_the_same_settings(run_cli, tmp_path):

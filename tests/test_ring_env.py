@@ -249,6 +249,12 @@ def test_observe_time_tells_the_policy_how_much_of_the_controlled_phase_is_drive
         env.close()
 
 
+@pytest.mark.parametrize("kind", ["speed_offset", "discrete_speed_offset", "catch_up_gain"])
+def test_an_action_on_the_avs_own_average_speed_needs_that_average(kind):
+    with pytest.raises(ConfigError, match=f"observe_speed_average_s: must be > 0 s with action={kind}"):
+        RingEnv(action=kind)
+
+
 def test_a_speed_offset_is_tracked_on_top_of_the_avs_own_average_speed():
     env = RingEnv(action="speed_offset", observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=60.0)
     try:
@@ -268,8 +274,35 @@ def test_a_speed_offset_is_tracked_on_top_of_the_avs_own_average_speed():
                 env.step(bad)
     finally:
         env.close()
-    with pytest.raises(ConfigError, match="observe_speed_average_s: must be > 0 s with action=speed_offset"):
-        RingEnv(action="speed_offset")
+
+
+def test_a_catch_up_gain_is_the_speed_offset_of_the_gain_times_the_avs_catch_up_share():
+    # the gain's offset follows the gap every SUMO step: with one step per decision, the offset
+    # action g * clip((gap - 7) / 23, 0, 1) computed from the gap the env reports drives the same ring
+    kwargs = {"observe_speed_average_s": 10.0, "warmup_s": 30.0, "horizon_s": 40.0}
+    gain = RingEnv(action="catch_up_gain", **kwargs)
+    offset = RingEnv(action="speed_offset", max_speed_offset=1.5, **kwargs)
+    try:
+        assert gain.action_space == gym.spaces.Box(0.0, 1.5, (1,), np.float32)
+        (obs_g, info), (obs_o, _) = gain.reset(seed=3), offset.reset(seed=3)
+        assert np.array_equal(obs_g, obs_o)
+        shares = []
+        for k in range(400):
+            g = [1.5, 0.75, 0.0, 1.0][k // 100]
+            share = float(np.clip((info["gap"] - 7.0) / 23.0, 0.0, 1.0))
+            shares.append(share)
+            obs_g, reward_g, *_, info = gain.step(np.array([g], np.float32))
+            obs_o, reward_o, *_ = offset.step(np.array([g * share], np.float32))
+            assert np.allclose(obs_g, obs_o, atol=1e-6) and reward_g == pytest.approx(reward_o, abs=1e-9)
+        assert any(0.0 < share < 1.0 for share in shares) and min(shares) < max(shares)  # offsets that change
+        for bad in (np.array([-0.1], np.float32), np.array([1.6], np.float32), np.array([np.nan])):
+            with pytest.raises(ValueError, match=r"action: catch-up gain must be one number in \[0, 1.5\] m/s"):
+                gain.step(bad)
+    finally:
+        gain.close()
+        offset.close()
+    with pytest.raises(ConfigError, match="catch_up_gap_upper: must be > catch_up_gap_lower=7.0"):
+        RingEnv(action="catch_up_gain", observe_speed_average_s=10.0, catch_up_gap_upper=5.0)
 
 
 def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():
@@ -293,8 +326,6 @@ def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():
     finally:
         discrete.close()
         continuous.close()
-    with pytest.raises(ConfigError, match="observe_speed_average_s: must be > 0 s with action=discrete_speed_offset"):
-        RingEnv(action="discrete_speed_offset")
 
 
 def test_observe_speed_average_remembers_the_avs_own_past_speeds():

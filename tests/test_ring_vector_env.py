@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from torchrl.envs import GymWrapper
@@ -10,11 +12,15 @@ from marl.team_env import TeamVectorEnv
 from sumo_nets.ring import RingConfig, RingEnv, RingParallelEnv, RingVectorEnv
 
 SHORT = RingConfig(warmup_s=10.0, horizon_s=8.0, length_range=[220.0, 270.0], observe_density=True, step_info=False)
+# the catch-up gain reads each AV's gap every SUMO step, ring by ring
+CATCH_UP = replace(SHORT, action="catch_up_gain", observe_speed_average_s=10.0, action_repeat=2)
 
 
-def lone_rollout(seed: int, actions: np.ndarray, episodes: int) -> tuple[np.ndarray, np.ndarray]:
+def lone_rollout(
+    seed: int, actions: np.ndarray, episodes: int, cfg: RingConfig = SHORT
+) -> tuple[np.ndarray, np.ndarray]:
     """One RingEnv reset with ``seed`` and then without one, as a vector env's ring is."""
-    env = RingEnv(SHORT)
+    env = RingEnv(cfg)
     try:
         observations, rewards = [], []
         for episode in range(episodes):
@@ -29,10 +35,12 @@ def lone_rollout(seed: int, actions: np.ndarray, episodes: int) -> tuple[np.ndar
         env.close()
 
 
-def test_each_ring_follows_the_trajectory_of_a_lone_ring_with_its_seed_over_two_episodes():
-    rings, steps = 3, 80  # 8 s of 0.1 s decisions: one episode
-    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (steps, rings, 1)).astype(np.float32)
-    env = RingVectorEnv(rings, SHORT)
+@pytest.mark.parametrize(("cfg", "low", "high"), [(SHORT, -1.0, 1.0), (CATCH_UP, 0.0, 1.5)], ids=["accel", "catch_up"])
+def test_each_ring_follows_the_trajectory_of_a_lone_ring_with_its_seed_over_two_episodes(cfg, low, high):
+    rings = 3
+    steps = round(cfg.horizon_s / (cfg.step_length * cfg.action_repeat))  # one episode
+    actions = np.random.default_rng(0).uniform(low, high, (steps, rings, 1)).astype(np.float32)
+    env = RingVectorEnv(rings, cfg)
     try:
         observations, rewards, lengths = [], [], []
         for episode in range(2):
@@ -49,7 +57,7 @@ def test_each_ring_follows_the_trajectory_of_a_lone_ring_with_its_seed_over_two_
     assert lengths[0] != lengths[1] and len(set(lengths[0])) == rings  # lengths drawn per ring and episode
     observations, rewards = np.array(observations), np.array(rewards)
     for ring in range(rings):
-        lone_obs, lone_rewards = lone_rollout(7 + ring, actions[:, ring], episodes=2)
+        lone_obs, lone_rewards = lone_rollout(7 + ring, actions[:, ring], episodes=2, cfg=cfg)
         np.testing.assert_array_equal(observations[:, ring], lone_obs)
         np.testing.assert_array_equal(rewards[:, ring], lone_rewards)
 

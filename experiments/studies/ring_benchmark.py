@@ -18,7 +18,8 @@ Rows (``study.rows``), each a ``kind``:
 - ``constant``: ``controller=constant_accel`` with the best ``accel`` of ``study.constant_accels``
   (by mean return over the lengths, on the selection seeds); on an env with ``env.action=speed_offset``
   (``env_overrides``), ``controller=constant_offset`` with the best ``offset`` of ``study.constant_offsets``:
-  the trivial row of a learner that commands speed offsets;
+  the trivial row of a learner that commands speed offsets; on ``env.action=catch_up_gain``,
+  ``controller=constant_gain`` with the best ``gain`` of ``study.constant_gains``;
 - ``follower_stopper_oracle``: FollowerStopper with U tuned per length on the selection seeds
   from ``study.oracle_fractions`` of the analytic equilibrium speed: it knows the length, an oracle;
 - ``untrained``: ``controller=untrained``: the learner ``name``'s initial network, one row entry
@@ -80,6 +81,7 @@ class RingBenchmarkSchema:
     failsafe: str = "time_headway"
     constant_accels: list[float] = field(default_factory=lambda: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0])
     constant_offsets: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0])
+    constant_gains: list[float] = field(default_factory=lambda: [0.25, 0.5, 0.75, 1.0, 1.5])  # m/s, catch_up_gain
     oracle_fractions: list[float] = field(default_factory=lambda: [0.85, 0.9, 0.95, 1.0])
     headway_length: float = 260.0
     parallel: int = 1  # training runs at once (Hydra's joblib launcher)
@@ -123,17 +125,20 @@ class ConstantSweep:
         return [(self.controller, self.overrides(value)) for value in self.values]
 
     def describe(self, value: float) -> str:
-        unit = "m/s" if self.parameter == "offset" else "m/s^2"
+        unit = "m/s^2" if self.parameter == "accel" else "m/s"
         return f"{self.parameter} {value:+g} {unit}"
 
 
 def constant_sweep(env: Any, cfg: Any) -> ConstantSweep:
     if env.action == "speed_offset":
         return ConstantSweep("study.constant_offsets", "constant_offset", "offset", list(cfg.constant_offsets))
+    if env.action == "catch_up_gain":
+        return ConstantSweep("study.constant_gains", "constant_gain", "gain", list(cfg.constant_gains))
     if env.action == "continuous":
         return ConstantSweep("study.constant_accels", "constant_accel", "accel", list(cfg.constant_accels))
     raise ConfigError(
-        "env.action", f"a constant row needs continuous (accelerations) or speed_offset (got {env.action})"
+        "env.action",
+        f"a constant row needs continuous (accelerations), speed_offset or catch_up_gain (got {env.action})",
     )
 
 
@@ -249,9 +254,10 @@ class Benchmark:
             self.log(f"{key} at {length:g} m: {summary(per_length[length])}")
         return {"over": "evaluation seeds", "per_length": per_length}
 
-    def choose(self, row: Any, candidates: list[tuple[str, list[str]]], lengths: list[float]) -> dict[Any, int]:
-        """The best candidate (controller, overrides) by mean return on the selection seeds: per length, and
-        over all ``lengths`` (key ``"all"``)."""
+    def selection_returns(
+        self, row: Any, candidates: list[tuple[str, list[str]]], lengths: list[float]
+    ) -> dict[float, list[float]]:
+        """Each candidate's (controller, overrides) mean return on the selection seeds, per length."""
         scores: dict[float, list[float]] = {}
         for length in lengths:
             task, env = self.env_at(row, length)
@@ -266,6 +272,12 @@ class Benchmark:
                 )
                 for c in candidates
             ]
+        return scores
+
+    def choose(self, row: Any, candidates: list[tuple[str, list[str]]], lengths: list[float]) -> dict[Any, int]:
+        """The best candidate by mean return on the selection seeds: per length, and over all ``lengths``
+        (key ``"all"``)."""
+        scores = self.selection_returns(row, candidates, lengths)
         best: dict[Any, int] = {length: int(np.argmax(values)) for length, values in scores.items()}
         best["all"] = int(np.argmax(np.mean([scores[length] for length in lengths], axis=0)))
         return best
@@ -273,12 +285,18 @@ class Benchmark:
     def constant_row(self, key: str, row: Any) -> dict[str, Any]:
         _, env = self.env_at(row, self.cfg.lengths[0])
         sweep = constant_sweep(env, self.cfg)
-        best = self.choose(row, sweep.candidates(), list(self.cfg.lengths))["all"]
+        lengths = list(self.cfg.lengths)
+        scores = self.selection_returns(row, sweep.candidates(), lengths)
+        over_lengths = np.mean([scores[length] for length in lengths], axis=0)
+        best = int(np.argmax(over_lengths))
         value = sweep.values[best]
         chosen_text = sweep.describe(value)
+        seen = ", ".join(f"{v:+g} {score:.0f}" for v, score in zip(sweep.values, over_lengths, strict=True))
+        self.log(f"{key}: {sweep.parameter} on the selection seeds, mean return over the lengths: {seen}")
         self.log(f"{key}: the best constant on the selection seeds is {chosen_text} (from {sweep.key})")
         chosen = replace(row, kind="controller", name=sweep.controller, overrides=sweep.overrides(value))
-        return self.controller_row(key, chosen) | {"chosen": chosen_text}
+        selection = {f"{v:g}": float(score) for v, score in zip(sweep.values, over_lengths, strict=True)}
+        return self.controller_row(key, chosen) | {"chosen": chosen_text, "selection_returns": selection}
 
     def oracle_row(self, key: str, row: Any) -> dict[str, Any]:
         per_length, chosen = {}, {}

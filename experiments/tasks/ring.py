@@ -96,6 +96,15 @@ class ConstantOffsetSchema:
 
 
 @dataclass
+class ConstantGainSchema:
+    """The AV commands its own average speed + ``gain`` times its catch-up share at every step (the
+    trivial baseline of ``env.action=catch_up_gain``)."""
+
+    name: str = "constant_gain"
+    gain: float = 0.75  # m/s, within [0, env.max_catch_up_gain]
+
+
+@dataclass
 class RandomAccelSchema:
     """The AV commands an acceleration uniform in [-env.max_accel, env.max_accel] at every step."""
 
@@ -151,6 +160,18 @@ def constant_offset_check(controller: Any, env: RingConfig, key: str) -> None:
         )
 
 
+def constant_gain_check(controller: Any, env: RingConfig, key: str) -> None:
+    if env.action != "catch_up_gain":
+        raise ConfigError(
+            "env.action",
+            f"controller=constant_gain commands catch-up gains: needs env.action=catch_up_gain (got {env.action})",
+        )
+    if not 0 <= controller.gain <= env.max_catch_up_gain:
+        raise ConfigError(
+            f"{key}.gain", f"must be in [0, env.max_catch_up_gain={env.max_catch_up_gain}] m/s (got {controller.gain})"
+        )
+
+
 def random_accel_check(controller: Any, env: RingConfig, key: str) -> None:
     needs_continuous(controller, env, key)
     if controller.seed < 0:
@@ -183,6 +204,9 @@ RING_CONTROLLERS = {
     ),
     "constant_offset": ControllerSpec(
         ConstantOffsetSchema, lambda cfg, env: ConstantAccel(cfg.offset), check=constant_offset_check
+    ),
+    "constant_gain": ControllerSpec(
+        ConstantGainSchema, lambda cfg, env: ConstantAccel(cfg.gain), check=constant_gain_check
     ),
     "random_accel": ControllerSpec(
         RandomAccelSchema, lambda cfg, env: RandomAccel(env.max_accel, cfg.seed), check=random_accel_check
@@ -252,6 +276,9 @@ class RingTask(Task):
             "discrete_levels",
             "max_speed_command",
             "max_speed_offset",
+            "max_catch_up_gain",
+            "catch_up_gap_lower",
+            "catch_up_gap_upper",
             "speed_tracking_s",
             "residual",
             "residual_gain",

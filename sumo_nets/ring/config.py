@@ -37,10 +37,16 @@ class RingConfig:
     # observe_speed_average_s, which must be > 0) + the action", the action in
     # [-max_speed_offset, max_speed_offset]: the structure of PI with saturation's target;
     # discrete_speed_offset: speed_offset with one of discrete_levels offsets, evenly spaced in
-    # that range (for the value-based learners)
+    # that range (for the value-based learners); catch_up_gain: the command "average speed + g *
+    # clip((gap - catch_up_gap_lower) / (catch_up_gap_upper - catch_up_gap_lower), 0, 1)" with the
+    # gap read every SUMO step and the gain g in [0, max_catch_up_gain] the action: PI with
+    # saturation's target, whose catch-up gain (PI's v_catch) the policy sets
     action: str = "continuous"
     max_speed_command: float = 15.0  # m/s, action=speed only
     max_speed_offset: float = 1.0  # m/s, action=speed_offset and discrete_speed_offset only
+    max_catch_up_gain: float = 1.5  # m/s, action=catch_up_gain only
+    catch_up_gap_lower: float = 7.0  # m, action=catch_up_gain: no catch-up below this gap (PI's s_lower)
+    catch_up_gap_upper: float = 30.0  # m, the whole gain from this gap on (PI's s_upper)
     speed_tracking_s: float = 1.0  # s, action=speed only
     # evenly spaced in [-max_accel, max_accel] (discrete_speed_offset: in [-max_speed_offset, max_speed_offset]);
     # 2 is the seed's {-max_accel, +max_accel}
@@ -81,9 +87,9 @@ class RingConfig:
     human: HumanDriverConfig = field(default_factory=HumanDriverConfig)
 
 
-ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset", "discrete_speed_offset")
+ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset", "discrete_speed_offset", "catch_up_gain")
 DISCRETE_ACTION_KINDS = ("discrete", "discrete_speed_offset")
-SPEED_OFFSET_KINDS = ("speed_offset", "discrete_speed_offset")
+SPEED_OFFSET_KINDS = ("speed_offset", "discrete_speed_offset", "catch_up_gain")  # on the AV's average speed
 FAILSAFES = ("time_headway", "seed", "off")
 
 
@@ -129,9 +135,14 @@ def validate(cfg: RingConfig) -> None:
             f"must be > 0 s with action={cfg.action}: the command is that average + the action "
             f"(got {cfg.observe_speed_average_s})",
         )
-    for key in ("max_speed_command", "max_speed_offset", "speed_tracking_s"):
+    for key in ("max_speed_command", "max_speed_offset", "max_catch_up_gain", "speed_tracking_s"):
         if not getattr(cfg, key) > 0:
             raise ConfigError(key, f"must be > 0 (got {getattr(cfg, key)})")
+    if not 0 <= cfg.catch_up_gap_lower < cfg.catch_up_gap_upper:
+        raise ConfigError(
+            "catch_up_gap_upper",
+            f"must be > catch_up_gap_lower={cfg.catch_up_gap_lower} >= 0 m (got {cfg.catch_up_gap_upper})",
+        )
     if cfg.action_repeat < 1:
         raise ConfigError("action_repeat", f"must be >= 1 SUMO step (got {cfg.action_repeat})")
     if cfg.discrete_levels < 2:

@@ -65,6 +65,16 @@ def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig, rings: int =
     return per_ring_mean(state.speeds, rings) - cfg.accel_penalty * per_ring_mean(np.abs(av_accel), rings)
 
 
+def one_number_in(action: Any, low: float, high: float, what: str) -> float:
+    """``action`` as one finite number in [low, high], with a relative 1e-6 of slack for float32
+    actions at the bounds; otherwise ValueError("action: <what>, got <action>")."""
+    value = np.asarray(action, dtype=float).reshape(-1)
+    slack = 1e-6 * max(abs(low), abs(high))
+    if value.size != 1 or not np.isfinite(value[0]) or not low - slack <= value[0] <= high + slack:
+        raise ValueError(f"action: {what}, got {action!r}")
+    return float(value[0])
+
+
 def global_state(state: RingState, cfg: RingConfig) -> np.ndarray:
     """Every vehicle's speed and gap, in ring order, scaled as the observations are."""
     return np.concatenate([state.speeds / cfg.obs_speed_scale, state.gaps / cfg.obs_gap_scale]).astype(np.float32)
@@ -107,6 +117,7 @@ class RingTask:
         )
         self.speed_action = cfg.action in ("speed", *SPEED_OFFSET_KINDS)  # read every SUMO step
         self.offset_action = cfg.action in SPEED_OFFSET_KINDS
+        self.catch_up_action = cfg.action == "catch_up_gain"
         if cfg.action in DISCRETE_ACTION_KINDS:
             self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
             top = cfg.max_accel if cfg.action == "discrete" else cfg.max_speed_offset
@@ -116,6 +127,8 @@ class RingTask:
         elif cfg.action == "speed_offset":
             top = cfg.max_speed_offset
             self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
+        elif cfg.action == "catch_up_gain":
+            self.action_space = spaces.Box(0.0, cfg.max_catch_up_gain, shape=(1,), dtype=np.float32)
         else:
             self.action_space = spaces.Box(-cfg.max_accel, cfg.max_accel, shape=(1,), dtype=np.float32)
 
@@ -165,7 +178,8 @@ class RingTask:
         total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
             if self.speed_action:
-                commanded = self._tracking_accel(decided + self.speed_averages if self.offset_action else decided)
+                offsets = decided * self._catch_up() if self.catch_up_action else decided
+                commanded = self._tracking_accel(offsets + self.speed_averages if self.offset_action else offsets)
             else:
                 commanded = decided
             state = self.sim.step(commanded)
@@ -187,39 +201,37 @@ class RingTask:
 
     def decode_action(self, action: Any) -> float:
         """The commanded acceleration in m/s^2 (action=speed: the speed command in m/s; speed_offset and
-        discrete_speed_offset: the offset in m/s); raise on an action outside the action space."""
-        bound = self.cfg.max_accel
-        if self.cfg.action == "speed":
-            top = self.cfg.max_speed_command
-            speed = np.asarray(action, dtype=float).reshape(-1)
-            if speed.size != 1 or not np.isfinite(speed[0]) or not -1e-6 <= speed[0] <= top * (1 + 1e-6):
-                raise ValueError(f"action: speed command must be one number in [0, {top}] m/s, got {action!r}")
-            return float(speed[0])
-        if self.cfg.action == "speed_offset":
-            top = self.cfg.max_speed_offset
-            offset = np.asarray(action, dtype=float).reshape(-1)
-            if offset.size != 1 or not np.isfinite(offset[0]) or abs(offset[0]) > top * (1 + 1e-6):
-                raise ValueError(
-                    f"action: speed offset must be one number in [-{top}, {top}] m/s (added to the AV's average "
-                    f"speed), got {action!r}"
-                )
-            return float(offset[0])
-        if self.cfg.action in DISCRETE_ACTION_KINDS:
+        discrete_speed_offset: the offset in m/s; catch_up_gain: the gain in m/s); raise on an action
+        outside the action space."""
+        cfg = self.cfg
+        if cfg.action in DISCRETE_ACTION_KINDS:
             index = np.asarray(action).reshape(-1)
-            levels = self.cfg.discrete_levels
+            levels = cfg.discrete_levels
             if index.size != 1 or index[0] not in range(levels):
                 top = self.action_levels[-1]
-                meaning = (
-                    f"accelerations -{top}..+{top} m/s^2"
-                    if self.cfg.action == "discrete"
-                    else (f"speed offsets -{top}..+{top} m/s")
-                )
+                unit = "accelerations" if cfg.action == "discrete" else "speed offsets"
+                meaning = f"{unit} -{top}..+{top} {'m/s^2' if cfg.action == 'discrete' else 'm/s'}"
                 raise ValueError(f"action: must be an integer in [0, {levels - 1}] ({meaning}), got {action!r}")
             return float(self.action_levels[int(index[0])])
-        value = np.asarray(action, dtype=float).reshape(-1)
-        if value.size != 1 or not np.isfinite(value[0]) or abs(value[0]) > bound * (1 + 1e-6):
-            raise ValueError(f"action: acceleration must be one number in [-{bound}, {bound}] m/s^2, got {action!r}")
-        return float(value[0])
+        if cfg.action == "speed":
+            top = cfg.max_speed_command
+            return one_number_in(action, 0.0, top, f"speed command must be one number in [0, {top}] m/s")
+        if cfg.action == "speed_offset":
+            top = cfg.max_speed_offset
+            what = f"speed offset must be one number in [-{top}, {top}] m/s (added to the AV's average speed)"
+            return one_number_in(action, -top, top, what)
+        if cfg.action == "catch_up_gain":
+            top = cfg.max_catch_up_gain
+            return one_number_in(action, 0.0, top, f"catch-up gain must be one number in [0, {top}] m/s")
+        bound = cfg.max_accel
+        return one_number_in(action, -bound, bound, f"acceleration must be one number in [-{bound}, {bound}] m/s^2")
+
+    def _catch_up(self) -> np.ndarray:
+        """action=catch_up_gain: each AV's share of the gain at its current gap, in [0, 1]."""
+        cfg = self.cfg
+        gaps = self.sim.state.gaps[self.av_slots]
+        span = cfg.catch_up_gap_upper - cfg.catch_up_gap_lower
+        return np.clip((gaps - cfg.catch_up_gap_lower) / span, 0.0, 1.0)
 
     def _tracking_accel(self, speed_commands: np.ndarray) -> np.ndarray:
         """action=speed (and speed_offset): the acceleration that closes the gap to each AV's speed command."""

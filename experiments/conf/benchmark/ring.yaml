@@ -10,6 +10,7 @@ train_seeds: [0, 1, 2]
 failsafe: time_headway
 constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
 constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]  # m/s, constant rows on env.action=speed_offset
+constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5]  # m/s, constant rows on env.action=catch_up_gain (PI's v_catch: 1)
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
 headway_length: 260
 protocol:
@@ -33,6 +34,10 @@ rows:
   constant:
     label: best constant acceleration
     kind: constant
+  constant_gain:
+    label: best constant catch-up gain (10 s mean speed + g x PI's catch-up share)
+    kind: constant
+    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10"]   # PI's target, its v_catch the action
   random:
     label: random acceleration, uniform in [-1, 1] m/s^2
     name: random_accel
@@ -68,6 +73,11 @@ rows:
     label: 3 AVs, best constant acceleration
     kind: constant
     env: ring_multi
+  constant_gain_3:
+    label: 3 AVs, best constant catch-up gain (10 s mean speed + g x PI's catch-up share)
+    kind: constant
+    env: ring_multi
+    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10"]
   random_3:
     label: 3 AVs, random acceleration, uniform in [-1, 1] m/s^2
     name: random_accel
