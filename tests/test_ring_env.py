@@ -303,6 +303,8 @@ def test_a_catch_up_gain_is_the_speed_offset_of_the_gain_times_the_avs_catch_up_
         offset.close()
     with pytest.raises(ConfigError, match="catch_up_gap_upper: must be > catch_up_gap_lower=7.0"):
         RingEnv(action="catch_up_gain", observe_speed_average_s=10.0, catch_up_gap_upper=5.0)
+    with pytest.raises(ConfigError, match="catch_up_gap_lower: must be >= 0 m"):
+        RingEnv(action="catch_up_gain", observe_speed_average_s=10.0, catch_up_gap_lower=-1.0)
 
 
 def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():

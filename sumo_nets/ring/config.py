@@ -138,11 +138,11 @@ def validate(cfg: RingConfig) -> None:
     for key in ("max_speed_command", "max_speed_offset", "max_catch_up_gain", "speed_tracking_s"):
         if not getattr(cfg, key) > 0:
             raise ConfigError(key, f"must be > 0 (got {getattr(cfg, key)})")
-    if not 0 <= cfg.catch_up_gap_lower < cfg.catch_up_gap_upper:
-        raise ConfigError(
-            "catch_up_gap_upper",
-            f"must be > catch_up_gap_lower={cfg.catch_up_gap_lower} >= 0 m (got {cfg.catch_up_gap_upper})",
-        )
+    if not cfg.catch_up_gap_lower >= 0:
+        raise ConfigError("catch_up_gap_lower", f"must be >= 0 m (got {cfg.catch_up_gap_lower})")
+    if not cfg.catch_up_gap_upper > cfg.catch_up_gap_lower:
+        lower, upper = cfg.catch_up_gap_lower, cfg.catch_up_gap_upper
+        raise ConfigError("catch_up_gap_upper", f"must be > catch_up_gap_lower={lower} m (got {upper})")
     if cfg.action_repeat < 1:
         raise ConfigError("action_repeat", f"must be >= 1 SUMO step (got {cfg.action_repeat})")
     if cfg.discrete_levels < 2:
