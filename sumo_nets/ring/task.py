@@ -67,11 +67,12 @@ def reward(state: RingState, av_accel: np.ndarray, cfg: RingConfig, rings: int =
 
 def one_number_in(action: Any, low: float, high: float, what: str) -> float:
     """``action`` as one finite number in [low, high], with a relative 1e-6 of slack for float32
-    actions at the bounds; otherwise ValueError("action: <what>, got <action>")."""
+    actions at the bounds; otherwise ValueError("action: <what>, got <action>"), ``what`` a template
+    formatted with ``low`` and ``high`` only then (this runs every step)."""
     value = np.asarray(action, dtype=float).reshape(-1)
     slack = 1e-6 * max(abs(low), abs(high))
     if value.size != 1 or not np.isfinite(value[0]) or not low - slack <= value[0] <= high + slack:
-        raise ValueError(f"action: {what}, got {action!r}")
+        raise ValueError(f"action: {what.format(low=low, high=high)}, got {action!r}")
     return float(value[0])
 
 
@@ -214,17 +215,16 @@ class RingTask:
                 raise ValueError(f"action: must be an integer in [0, {levels - 1}] ({meaning}), got {action!r}")
             return float(self.action_levels[int(index[0])])
         if cfg.action == "speed":
-            top = cfg.max_speed_command
-            return one_number_in(action, 0.0, top, f"speed command must be one number in [0, {top}] m/s")
+            what = "speed command must be one number in [0, {high}] m/s"
+            return one_number_in(action, 0.0, cfg.max_speed_command, what)
         if cfg.action == "speed_offset":
-            top = cfg.max_speed_offset
-            what = f"speed offset must be one number in [-{top}, {top}] m/s (added to the AV's average speed)"
-            return one_number_in(action, -top, top, what)
+            what = "speed offset must be one number in [{low}, {high}] m/s (added to the AV's average speed)"
+            return one_number_in(action, -cfg.max_speed_offset, cfg.max_speed_offset, what)
         if cfg.action == "catch_up_gain":
-            top = cfg.max_catch_up_gain
-            return one_number_in(action, 0.0, top, f"catch-up gain must be one number in [0, {top}] m/s")
-        bound = cfg.max_accel
-        return one_number_in(action, -bound, bound, f"acceleration must be one number in [-{bound}, {bound}] m/s^2")
+            what = "catch-up gain must be one number in [0, {high}] m/s"
+            return one_number_in(action, 0.0, cfg.max_catch_up_gain, what)
+        what = "acceleration must be one number in [{low}, {high}] m/s^2"
+        return one_number_in(action, -cfg.max_accel, cfg.max_accel, what)
 
     def _catch_up(self) -> np.ndarray:
         """action=catch_up_gain: each AV's share of the gain at its current gap, in [0, 1]."""
