@@ -8,6 +8,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
+from experiments import benchmark, cli, configs, schema
+from experiments.table import STUDIES
 from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
 from sumo_nets.ring import RingEnv
 
@@ -160,6 +162,13 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
 )
 def test_bad_benchmark_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
     assert_refused_in_one_line(module, overrides, start, tmp_path / "run")
+
+
+@pytest.mark.parametrize("env", sorted(p.stem for p in (STUDIES.parent / "benchmark").glob("*.yaml")))
+def test_every_shipped_benchmark_passes_its_own_checks(env):
+    # Every row's env, controller and sweep values, e.g. a constant sweep inside its row's action range.
+    schema.register(*configs.schemas())
+    assert cli.precheck("benchmark", [f"env={env}"], benchmark.check) is None
 
 
 def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):

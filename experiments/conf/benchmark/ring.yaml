@@ -10,7 +10,8 @@ train_seeds: [0, 1, 2]
 failsafe: time_headway
 constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
 constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]  # m/s, constant rows on env.action=speed_offset
-constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5]  # m/s, constant rows on env.action=catch_up_gain (PI's v_catch: 1)
+constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0]  # m/s, constant rows on env.action=catch_up_gain (PI's v_catch: 1);
+                                                          # those rows raise env.max_catch_up_gain to 4 for it
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
 headway_length: 260
 protocol:
@@ -37,7 +38,7 @@ rows:
   constant_gain:
     label: best constant catch-up gain (10 s mean speed + g x PI's catch-up share)
     kind: constant
-    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10"]   # PI's target, its v_catch the action
+    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10", "env.max_catch_up_gain=4"]   # PI's target, its v_catch the action
   random:
     label: random acceleration, uniform in [-1, 1] m/s^2
     name: random_accel
@@ -77,7 +78,7 @@ rows:
     label: 3 AVs, best constant catch-up gain (10 s mean speed + g x PI's catch-up share)
     kind: constant
     env: ring_multi
-    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10"]
+    env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10", "env.max_catch_up_gain=4"]
   random_3:
     label: 3 AVs, random acceleration, uniform in [-1, 1] m/s^2
     name: random_accel
