@@ -9,10 +9,11 @@ clipping are per agent too, so no agent's update depends on another's.
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import torch
-from tensordict import TensorDict
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
 from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
@@ -124,6 +125,15 @@ class MultiAgentPPOLearner(PPOLearner):
     def _loss_options(self) -> dict[str, Any]:
         # Independent agents normalise their advantages over their own samples only.
         return {} if self.shared else {"normalize_advantage_exclude_dims": (-2,)}
+
+    def _losses(self, minibatch: TensorDictBase) -> TensorDictBase:
+        if not self.shared:
+            return super()._losses(minibatch)
+        with warnings.catch_warnings():
+            # One policy for all agents: normalising its advantages over them all is intended,
+            # and TorchRL warns about exactly that on every process's first minibatch.
+            warnings.filterwarnings("ignore", message="You requested advantage normalization")
+            return self.loss(minibatch)
 
     def _configure(self, advantage: GAE, loss: ClipPPOLoss) -> None:
         keys = {

@@ -78,6 +78,9 @@ class PPOLearner(TorchRLLearner):
     def _clip_gradients(self) -> None:
         torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.grad_clip)
 
+    def _losses(self, minibatch: TensorDictBase) -> TensorDictBase:
+        return self.loss(minibatch)
+
     def _build(self) -> None:
         cfg = self.cfg
         self.actor, self.critic = self._networks()
@@ -133,7 +136,7 @@ class PPOLearner(TorchRLLearner):
             self.buffer.empty()
             self.buffer.extend(batch.reshape(-1))
             for minibatch in self.buffer:
-                losses = self.loss(minibatch)
+                losses = self._losses(minibatch)
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses.get("loss_entropy", 0.0)
                 self.optimizer.zero_grad()
                 loss.backward()

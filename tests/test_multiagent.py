@@ -1,6 +1,7 @@
 """The multi-agent learners (shared and independent PPO, VDN, QMIX) on the ring and on any shared-space ParallelEnv."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -210,6 +211,16 @@ def test_every_multi_agent_algorithm_trains_on_any_shared_space_parallel_env(alg
     learner.train(200)
     actions = learner.policy().act({a: np.zeros(2, np.float32) for a in source.agents})
     assert set(actions) == set(source.agents) and all(a in (0, 1) for a in actions.values())
+
+
+def test_shared_ppo_trains_without_torchrl_warning_about_its_advantage_normalisation():
+    # Normalising over every agent is what one shared policy wants; the user should not be told otherwise.
+    learner = make_learner(EnvSource.probe(signals, "signals"), ALGOS["shared_ppo"], CollectorConfig(), seed=0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        learner.train(200)
+    assert learner.updates_done > 0
+    assert not [w for w in caught if "advantage normalization" in str(w.message)]
 
 
 def test_value_decomposition_options_train():
