@@ -84,7 +84,11 @@ class PPOLearner(TorchRLLearner):
     def _build(self) -> None:
         cfg = self.cfg
         self.actor, self.critic = self._networks()
-        self.advantage = GAE(gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False)
+        # vectorized=True: TorchRL 0.15's GAE leaves it None, which runs the Python loop over every
+        # time step, 5-10x slower on long batches (docs/performance.md); the result agrees to float rounding.
+        self.advantage = GAE(
+            gamma=cfg.gamma, lmbda=cfg.gae_lambda, value_network=self.critic, average_gae=False, vectorized=True
+        )
         self.loss = ClipPPOLoss(
             self.actor,
             self.critic,

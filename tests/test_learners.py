@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
+from tensordict import TensorDict
 
 from experiments import tasks
 from experiments.tasks.cartpole import CartPoleSchema
@@ -175,3 +176,29 @@ def test_ppo_init_action_starts_the_policy_at_that_action_and_refuses_one_outsid
         make_learner(tasks.env_source(ring()), dataclasses.replace(cfg, init_action=1.0), CollectorConfig(), seed=0)
     with pytest.raises(ConfigError, match="algo.init_action: is for continuous actions"):
         make_learner(tasks.env_source(ring("discrete")), cfg, CollectorConfig(), seed=0)
+
+
+def test_ppo_advantages_are_the_vectorized_gae_and_match_torchrls_loop_over_time():
+    learner = make_learner(source_for("cartpole", "ppo"), ALGOS["ppo"], CollectorConfig(), seed=0)
+    generator = torch.Generator().manual_seed(0)
+    envs, steps = 2, 700  # several episodes per env, ends at random steps
+    done = torch.rand(envs, steps, 1, generator=generator) < 0.01
+    batch = TensorDict(
+        {
+            "observation": torch.randn(envs, steps, 4, generator=generator),
+            "next": {
+                "observation": torch.randn(envs, steps, 4, generator=generator),
+                "reward": torch.randn(envs, steps, 1, generator=generator),
+                "done": done,
+                "terminated": done,
+            },
+        },
+        [envs, steps],
+    )
+    assert learner.advantage.vectorized is True  # TorchRL's own default (None) runs a Python loop over time
+    with torch.no_grad():
+        vectorized = learner.advantage(batch.clone())["advantage"]
+        learner.advantage.vectorized = False
+        loop = learner.advantage(batch.clone())["advantage"]
+    assert vectorized.abs().max() > 0.1
+    torch.testing.assert_close(vectorized, loop, rtol=1e-4, atol=1e-4)

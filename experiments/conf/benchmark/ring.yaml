@@ -9,7 +9,8 @@ selection_seeds: [1000, 1001]
 train_seeds: [0, 1, 2]
 failsafe: time_headway
 constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
-constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]  # m/s, constant rows on env.action=speed_offset
+constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0]  # m/s, constant rows on env.action=speed_offset;
+                                                          # that row raises env.max_speed_offset to 3 for it
 constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0]  # m/s, constant rows on env.action=catch_up_gain (PI's v_catch: 1);
                                                           # those rows raise env.max_catch_up_gain to 4 for it
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
@@ -93,7 +94,7 @@ rows:
     label: 3 AVs, best constant speed offset
     kind: constant
     env: ring_multi
-    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10"]   # VDN's and QMIX's action, continuous
+    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.max_speed_offset=3"]   # VDN's and QMIX's action, continuous
   untrained_vdn_3:
     label: 3 AVs, VDN, untrained
     kind: untrained
