@@ -1,7 +1,7 @@
 """DQN, Double DQN and Dueling DQN from TorchRL's parts.
 
 collector -> TensorDictReplayBuffer -> DQNLoss (double optional) -> Adam -> HardUpdate,
-with EGreedyModule exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
+with EGreedyModule (LinearEGreedy) exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
 freely with ``algo.double``.
 """
 
@@ -13,9 +13,10 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
-from torchrl.modules import EGreedyModule, QValueActor
+from torchrl.modules import QValueActor
 from torchrl.objectives import DQNLoss, HardUpdate
 
+from marl.exploration import LinearEGreedy
 from marl.learner import TorchRLLearner
 from marl.networks import dueling_q_net, mlp
 
@@ -60,14 +61,15 @@ class DQNLearner(QLearner):
         net = dueling_q_net(spec.n, cfg.num_cells) if cfg.dueling else mlp(n_obs, spec.n, cfg.num_cells)
         self.actor = QValueActor(net, in_keys=["observation"], spec=spec)
         self.actor(TensorDict({"observation": torch.zeros(self.source.observation_shape)}, []))  # lazy layers
-        self.exploration = EGreedyModule(spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames)
+        self.exploration = LinearEGreedy(spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames)
         self.loss = DQNLoss(
             self.actor, delay_value=True, double_dqn=cfg.double, loss_function=cfg.loss, action_space=spec
         )
         self.loss.make_value_estimator(gamma=cfg.gamma)
         self.target = HardUpdate(self.loss, value_network_update_interval=cfg.target_update)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
-        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
+        # No batch_size: a round of updates draws all its minibatches in one sample (_learn).
+        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size))
 
     def _collection_policy(self) -> TensorDictModule:
         return TensorDictSequential(self.actor, self.exploration)
@@ -80,16 +82,20 @@ class DQNLearner(QLearner):
 
     def _learn(self, batch: TensorDictBase) -> dict[str, float]:
         cfg = self.cfg
-        flat = batch.reshape(-1)
+        # Only what the loss reads is stored: 6 of the collector's 16 entries, so each sample
+        # gathers fewer tensors and the buffer takes less than half the memory.
+        flat = batch.reshape(-1).select(*self.loss.in_keys)
         if cfg.reward_scale != 1.0:
-            flat = flat.clone()
             flat.set(("next", "reward"), flat["next", "reward"] * cfg.reward_scale)
         self.buffer.extend(flat)
         self.exploration.step(flat.numel())
         if self.frames_done < cfg.init_random_frames or len(self.buffer) < cfg.batch_size:
             return {"epsilon": self.exploration.eps.item()}
-        losses = [
-            self._q_step(self.loss(self.buffer.sample())["loss"])
-            for _ in range(max(1, flat.numel() // cfg.train_every))
-        ]
+        # The round's minibatches in one draw: the sampler draws with replacement, and the
+        # buffer does not change during the round, so this is the same distribution as one
+        # draw per step (and, with torch's sequential CPU generator, the same indices), at
+        # one storage gather per round instead of one per step.
+        steps = max(1, flat.numel() // cfg.train_every)
+        minibatches = self.buffer.sample(steps * cfg.batch_size).split(cfg.batch_size)
+        losses = [self._q_step(self.loss(minibatch)["loss"]) for minibatch in minibatches]
         return {"loss": sum(losses) / len(losses), "epsilon": self.exploration.eps.item()}

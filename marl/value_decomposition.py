@@ -3,7 +3,7 @@
 collector -> episodes stored as sequences (TensorDictReplayBuffer + SliceSampler over the
 collector's trajectory ids) -> QMixerLoss with VDNMixer or QMixer -> Adam -> HardUpdate.
 Agents act on a shared recurrent Q-network (marl.recurrent) of their own observation and last
-action, exploring with EGreedyModule; the QMIX mixer also sees the env's ``state()``.
+action, exploring with EGreedyModule (LinearEGreedy); the QMIX mixer also sees the env's ``state()``.
 """
 
 from __future__ import annotations
@@ -15,11 +15,12 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.data import Composite, LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.data.replay_buffers.samplers import SliceSampler
-from torchrl.modules import EGreedyModule, QMixer, QValueModule, VDNMixer
+from torchrl.modules import QMixer, QValueModule, VDNMixer
 from torchrl.objectives import HardUpdate, QMixerLoss, ValueEstimators
 
 from marl.dqn import QLearner
 from marl.envs import GROUP
+from marl.exploration import LinearEGreedy
 from marl.recurrent import IN_KEYS, LAST_ACTION_KEY, OUT_KEYS, MultiAgentGRUQNet, OneHotAction, RecurrentTransforms
 
 TRAJ_KEY = ("collector", "traj_ids")
@@ -50,7 +51,7 @@ class ValueDecompositionLearner(QLearner):
         self.qnet = TensorDictSequential(q_values, greedy)
         remember = TensorDictModule(OneHotAction(n_actions), [(GROUP, "action")], [("next", *LAST_ACTION_KEY)])
         self.actor = TensorDictSequential(self.qnet, remember)
-        self.exploration = EGreedyModule(
+        self.exploration = LinearEGreedy(
             spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames, action_key=(GROUP, "action")
         )
         self.explorer = TensorDictSequential(self.qnet, self.exploration, remember)
@@ -80,8 +81,7 @@ class ValueDecompositionLearner(QLearner):
             # cache_values: the trajectory boundaries are found once per extend, not once per sample
             # (each scans the whole storage); the cache is dropped whenever the storage changes.
             sampler=SliceSampler(slice_len=cfg.seq_len, traj_key=TRAJ_KEY, strict_length=True, cache_values=True),
-            batch_size=cfg.batch_size * cfg.seq_len,
-        )
+        )  # no batch_size: a round of updates draws all its sequences in one sample (_learn)
 
     def _env_transforms(self) -> RecurrentTransforms:
         return self.memory
@@ -116,11 +116,15 @@ class ValueDecompositionLearner(QLearner):
         stats = {"epsilon": self.exploration.eps.item()}
         if self.frames_done < cfg.init_random_frames or len(self.buffer) < 4 * cfg.batch_size * cfg.seq_len:
             return stats
+        # The round's sequences in one draw: the slice sampler draws each slice independently
+        # and with replacement, and the buffer does not change during the round, so this is the
+        # same distribution as one draw per step, at one storage gather per round.
+        steps = max(1, flat.numel() // cfg.train_every)
+        samples = self.buffer.sample(steps * cfg.batch_size * cfg.seq_len).reshape(steps, cfg.batch_size, cfg.seq_len)
+        if cfg.reward_center:
+            samples.set(("next", "reward"), samples["next", "reward"] - self.reward_sum / self.reward_count)
         losses = []
-        for _ in range(max(1, flat.numel() // cfg.train_every)):
-            sample = self.buffer.sample().reshape(cfg.batch_size, cfg.seq_len)
-            if cfg.reward_center:
-                sample.set(("next", "reward"), sample["next", "reward"] - self.reward_sum / self.reward_count)
+        for sample in samples.unbind(0):
             with self.net.sequence_mode():
                 losses.append(self._q_step(self.loss(sample)["loss"]))
         return {**stats, "loss": sum(losses) / len(losses)}

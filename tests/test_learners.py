@@ -202,3 +202,35 @@ def test_ppo_advantages_are_the_vectorized_gae_and_match_torchrls_loop_over_time
         loop = learner.advantage(batch.clone())["advantage"]
     assert vectorized.abs().max() > 0.1
     torch.testing.assert_close(vectorized, loop, rtol=1e-4, atol=1e-4)
+
+
+def test_a_dqn_round_takes_one_step_per_train_every_frames_on_minibatches_of_only_the_losss_keys():
+    cfg = dataclasses.replace(ALGOS["dqn"], train_every=5)
+    learner = make_learner(source_for("cartpole", "dqn"), cfg, CollectorConfig(), seed=0)
+    minibatches = []
+    learner.loss.register_forward_pre_hook(lambda _, args: minibatches.append(args[0]))
+    learner.train(150)  # three rounds of 50 frames, the first of random actions
+    assert len(minibatches) == learner.updates_done == 3 * 50 // 5
+    assert all(minibatch.batch_size == torch.Size([16]) for minibatch in minibatches)
+    stored = set(learner.buffer.storage[: len(learner.buffer)].keys(include_nested=True, leaves_only=True))
+    assert stored - {"index"} == set(learner.loss.in_keys), "the buffer stores what the loss reads (and its index)"
+    drawn = torch.stack([minibatch["observation"] for minibatch in minibatches[:10]])
+    assert not torch.equal(drawn[0], drawn[1]), "each step of a round has its own minibatch"
+
+
+def test_linear_egreedy_follows_the_linear_schedule_in_one_step_per_batch():
+    from torchrl.data import Categorical
+    from torchrl.modules import EGreedyModule
+
+    from marl.exploration import LinearEGreedy
+
+    exploration = LinearEGreedy(Categorical(2), 1.0, 0.05, 50_000)
+    for _ in range(30):
+        exploration.step(1000)
+    assert exploration.eps.item() == pytest.approx(1.0 - 0.95 * 30_000 / 50_000, abs=1e-6)
+    for _ in range(30):
+        exploration.step(1000)
+    assert exploration.eps.item() == pytest.approx(0.05, abs=1e-7), "it stops at eps_end"
+    torchrls = EGreedyModule(Categorical(2), 1.0, 0.05, 50_000)
+    torchrls.load_state_dict(exploration.state_dict())  # checkpoints of either load into the other
+    assert torchrls.eps.item() == exploration.eps.item()

@@ -346,3 +346,18 @@ def test_two_collector_workers_give_the_same_network_for_the_same_seed(algo):
     (initial, first), (_, second) = run(), run()
     assert not all(torch.equal(a, b) for a, b in zip(initial, first, strict=True)), "training must move the network"
     assert all(torch.equal(a, b) for a, b in zip(first, second, strict=True))
+
+
+@pytest.mark.parametrize("algo", ["vdn", "qmix"])
+def test_a_value_decomposition_round_takes_one_step_per_train_every_frames_on_its_own_sequences(algo):
+    cfg = dataclasses.replace(ALGOS[algo], train_every=20)
+    learner = make_learner(EnvSource.probe(signals, "signals"), cfg, CollectorConfig(), seed=0)
+    samples = []
+    learner.loss.register_forward_pre_hook(lambda _, args: samples.append(args[0]))
+    learner.train(300)
+    assert len(samples) == learner.updates_done == 3 * 100 // 20
+    assert all(sample.batch_size == torch.Size([4, 5]) for sample in samples)
+    for sample in samples:  # each row is one stretch of one trajectory
+        traj = sample["collector", "traj_ids"]
+        assert (traj == traj[:, :1]).all()
+    assert not torch.equal(samples[0]["next", "reward"], samples[1]["next", "reward"])
