@@ -83,7 +83,7 @@ def main() -> None:
     a = learner.cfg
 
     def gradient_step() -> None:
-        sample = learner.buffer.sample(a.batch_size * a.seq_len).reshape(a.batch_size, a.seq_len)
+        sample = learner.buffer.sample().reshape(a.batch_size, a.seq_len)
         with learner.net.sequence_mode():
             learner._q_step(learner.loss(sample)["loss"])
 

@@ -1,7 +1,7 @@
 """DQN, Double DQN and Dueling DQN from TorchRL's parts.
 
 collector -> TensorDictReplayBuffer -> DQNLoss (double optional) -> Adam -> HardUpdate,
-with EGreedyModule (LinearEGreedy) exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
+with EGreedyModule (marl.exploration.EGreedy) exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
 freely with ``algo.double``.
 """
 
@@ -16,7 +16,7 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.modules import QValueActor
 from torchrl.objectives import DQNLoss, HardUpdate
 
-from marl.exploration import LinearEGreedy
+from marl.exploration import EGreedy
 from marl.learner import TorchRLLearner
 from marl.networks import dueling_q_net, mlp
 
@@ -61,7 +61,7 @@ class DQNLearner(QLearner):
         net = dueling_q_net(spec.n, cfg.num_cells) if cfg.dueling else mlp(n_obs, spec.n, cfg.num_cells)
         self.actor = QValueActor(net, in_keys=["observation"], spec=spec)
         self.actor(TensorDict({"observation": torch.zeros(self.source.observation_shape)}, []))  # lazy layers
-        self.exploration = LinearEGreedy(spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames)
+        self.exploration = EGreedy(spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames)
         self.loss = DQNLoss(
             self.actor, delay_value=True, double_dqn=cfg.double, loss_function=cfg.loss, action_space=spec
         )

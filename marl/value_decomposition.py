@@ -3,7 +3,7 @@
 collector -> episodes stored as sequences (TensorDictReplayBuffer + SliceSampler over the
 collector's trajectory ids) -> QMixerLoss with VDNMixer or QMixer -> Adam -> HardUpdate.
 Agents act on a shared recurrent Q-network (marl.recurrent) of their own observation and last
-action, exploring with EGreedyModule (LinearEGreedy); the QMIX mixer also sees the env's ``state()``.
+action, exploring with EGreedyModule (marl.exploration.EGreedy); the QMIX mixer also sees the env's ``state()``.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from torchrl.objectives import HardUpdate, QMixerLoss, ValueEstimators
 
 from marl.dqn import QLearner
 from marl.envs import GROUP
-from marl.exploration import LinearEGreedy
+from marl.exploration import EGreedy
 from marl.recurrent import IN_KEYS, LAST_ACTION_KEY, OUT_KEYS, MultiAgentGRUQNet, OneHotAction, RecurrentTransforms
 
 TRAJ_KEY = ("collector", "traj_ids")
@@ -51,7 +51,7 @@ class ValueDecompositionLearner(QLearner):
         self.qnet = TensorDictSequential(q_values, greedy)
         remember = TensorDictModule(OneHotAction(n_actions), [(GROUP, "action")], [("next", *LAST_ACTION_KEY)])
         self.actor = TensorDictSequential(self.qnet, remember)
-        self.exploration = LinearEGreedy(
+        self.exploration = EGreedy(
             spec, float(cfg.eps_init), float(cfg.eps_end), cfg.eps_frames, action_key=(GROUP, "action")
         )
         self.explorer = TensorDictSequential(self.qnet, self.exploration, remember)
@@ -81,7 +81,8 @@ class ValueDecompositionLearner(QLearner):
             # cache_values: the trajectory boundaries are found once per extend, not once per sample
             # (each scans the whole storage); the cache is dropped whenever the storage changes.
             sampler=SliceSampler(slice_len=cfg.seq_len, traj_key=TRAJ_KEY, strict_length=True, cache_values=True),
-        )  # no batch_size: a round of updates draws all its sequences in one sample (_learn)
+            batch_size=cfg.batch_size * cfg.seq_len,
+        )
 
     def _env_transforms(self) -> RecurrentTransforms:
         return self.memory
@@ -116,15 +117,15 @@ class ValueDecompositionLearner(QLearner):
         stats = {"epsilon": self.exploration.eps.item()}
         if self.frames_done < cfg.init_random_frames or len(self.buffer) < 4 * cfg.batch_size * cfg.seq_len:
             return stats
-        # The round's sequences in one draw: the slice sampler draws each slice independently
-        # and with replacement, and the buffer does not change during the round, so this is the
-        # same distribution as one draw per step, at one storage gather per round.
-        steps = max(1, flat.numel() // cfg.train_every)
-        samples = self.buffer.sample(steps * cfg.batch_size * cfg.seq_len).reshape(steps, cfg.batch_size, cfg.seq_len)
-        if cfg.reward_center:
-            samples.set(("next", "reward"), samples["next", "reward"] - self.reward_sum / self.reward_count)
+        # One draw per step. One draw of the round's steps x batch sequences has the same
+        # distribution and takes 8-19 % off a round (docs/performance.md), but the
+        # sampler's random numbers come in another order, so the published VDN and QMIX rows would
+        # not reproduce until they are retrained with it.
         losses = []
-        for sample in samples.unbind(0):
+        for _ in range(max(1, flat.numel() // cfg.train_every)):
+            sample = self.buffer.sample().reshape(cfg.batch_size, cfg.seq_len)
+            if cfg.reward_center:
+                sample.set(("next", "reward"), sample["next", "reward"] - self.reward_sum / self.reward_count)
             with self.net.sequence_mode():
                 losses.append(self._q_step(self.loss(sample)["loss"]))
         return {**stats, "loss": sum(losses) / len(losses)}

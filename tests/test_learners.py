@@ -218,19 +218,20 @@ def test_a_dqn_round_takes_one_step_per_train_every_frames_on_minibatches_of_onl
     assert not torch.equal(drawn[0], drawn[1]), "each step of a round has its own minibatch"
 
 
-def test_linear_egreedy_follows_the_linear_schedule_in_one_step_per_batch():
+def test_egreedy_anneals_as_torchrls_egreedy_module_bit_for_bit():
     from torchrl.data import Categorical
     from torchrl.modules import EGreedyModule
 
-    from marl.exploration import LinearEGreedy
+    from marl.exploration import EGreedy
 
-    exploration = LinearEGreedy(Categorical(2), 1.0, 0.05, 50_000)
-    for _ in range(30):
-        exploration.step(1000)
-    assert exploration.eps.item() == pytest.approx(1.0 - 0.95 * 30_000 / 50_000, abs=1e-6)
-    for _ in range(30):
-        exploration.step(1000)
-    assert exploration.eps.item() == pytest.approx(0.05, abs=1e-7), "it stops at eps_end"
-    torchrls = EGreedyModule(Categorical(2), 1.0, 0.05, 50_000)
-    torchrls.load_state_dict(exploration.state_dict())  # checkpoints of either load into the other
-    assert torchrls.eps.item() == exploration.eps.item()
+    for eps_init, eps_end, frames in [(1.0, 0.05, 50_000), (0.9, 0.02, 12_345)]:
+        ours, torchrls = (
+            EGreedy(Categorical(2), eps_init, eps_end, frames),
+            EGreedyModule(Categorical(2), eps_init, eps_end, frames),
+        )
+        for batch in [1000] * 20 + [137, 1, 999, 2500] * 12:  # past the end of the schedule
+            ours.step(batch)
+            torchrls.step(batch)
+            assert ours.eps.item() == torchrls.eps.item()
+        assert ours.eps.item() == pytest.approx(eps_end)
+    torchrls.load_state_dict(ours.state_dict())  # checkpoints of either load into the other
