@@ -2,6 +2,7 @@
 each beside the env's own rate, measured in the same run, and SB3's PPO on the same env.
 
     python -m experiments.bench_train                      # every algo: 1 worker, 2 workers, 1 worker x 8 envs
+                                                           # (and DQN, VDN, QMIX with that worker overlapped)
     python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # several-agent algos
     python -m experiments.bench_train algos=[ppo] workers=[1,2] seconds=30 sb3=false
     python -m experiments.bench_train algos=[ppo,dqn] 'envs_per_worker=[4,8,16]'   # batched envs per worker
@@ -16,7 +17,9 @@ algos in ``batched_algos``, use one worker that steps that many envs as one batc
 (``collector.envs_per_worker``: on the ring, all of them in the worker's one simulation, so such
 a cell can pass the one env's rate); their ``frames_per_batch`` is raised to
 ``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
-updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each). SB3's
+updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each). The
+overlapped cells, for the off-policy ``overlapped_algos``, are those again with
+``collector.overlap=true``: the worker collects the next batch while the learner updates. SB3's
 PPO runs beside PPO's one-worker cells, on the same envs (the task's vector env for a batch).
 Several-agent algos run on ``multi_agent_env`` (by default the ring with 3 AVs); a frame is one
 env step of all agents.
@@ -52,9 +55,15 @@ def check(cfg: DictConfig) -> None:
     for key in ("seconds", "env_seconds"):
         if not 0 < cfg[key] < math.inf:
             raise ConfigError(key, f"must be a number of seconds > 0 (got {cfg[key]})")
-    unknown = [a for a in [*cfg.algos, *cfg.algo_overrides, *cfg.batched_algos] if a not in LEARNERS]
+    unknown = [
+        a for a in [*cfg.algos, *cfg.algo_overrides, *cfg.batched_algos, *cfg.overlapped_algos] if a not in LEARNERS
+    ]
     if unknown:
         raise ConfigError("algos", f"unknown {unknown}; choose from {', '.join(LEARNERS)}")
+    not_off_policy = [a for a in cfg.overlapped_algos if not LEARNERS[a].learner.off_policy]
+    if not_off_policy:
+        off = [name for name, spec in LEARNERS.items() if spec.learner.off_policy]
+        raise ConfigError("overlapped_algos", f"{not_off_policy} are not off-policy; choose from {', '.join(off)}")
 
 
 def train_config(cfg: DictConfig, algo: str) -> DictConfig:
@@ -65,14 +74,20 @@ def train_config(cfg: DictConfig, algo: str) -> DictConfig:
 
 
 def frames_per_second(
-    cfg: DictConfig, workers: int, envs: int, seconds: float, seed: int, min_frames_per_env: int = 1
+    cfg: DictConfig,
+    workers: int,
+    envs: int,
+    seconds: float,
+    seed: int,
+    min_frames_per_env: int = 1,
+    overlap: bool = False,
 ) -> float:
     task, env_cfg = configs.env_config(cfg.env)
     algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
     count = workers * envs
     frames = max(algo_cfg.frames_per_batch, min_frames_per_env * envs)
     algo_cfg.frames_per_batch = -(-frames // count) * count
-    collector = CollectorConfig(workers=workers, envs_per_worker=envs)
+    collector = CollectorConfig(workers=workers, envs_per_worker=envs, overlap=overlap)
     learner = make_learner(task.env_source(env_cfg), algo_cfg, collector, seed)
     start_after = learner._init_random_frames() + learner._frames_per_batch()
     marks: list[tuple[float, int]] = []
@@ -180,19 +195,17 @@ def job(cfg: DictConfig) -> None:
         row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
         if key in at_once:
             row["env_frames_per_s_at_once"] = at_once[key]
-        for workers, envs in layouts(cfg, algo):
+        for workers, envs, overlap in layouts(cfg, algo):
             cell_start = time.perf_counter()
-            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env)
-            row["cells"][cell_name(workers, envs)] = fps
+            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env, overlap)
+            name = cell_name(workers, envs, overlap)
+            row["cells"][name] = fps
             ratio, took = fps / env_rates[key], time.perf_counter() - cell_start
-            print(
-                f"  {algo:<16} {cell_name(workers, envs):<20} {fps:8.0f} frames/s  ({ratio:.2f}x the env; {took:.0f} s)",  # noqa: E501
-                flush=True,
-            )
+            print(f"  {algo:<16} {name:<32} {fps:8.0f} frames/s  ({ratio:.2f}x the env; {took:.0f} s)", flush=True)
         rows[algo] = row
     sb3: dict[str, tuple[float, dict[str, Any]]] = {}
     if cfg.sb3 and "ppo" in train_cfgs:
-        for workers, envs in layouts(cfg, "ppo"):
+        for workers, envs, _ in layouts(cfg, "ppo"):
             if workers != 1:
                 continue
             timed = sb3_ppo_frames_per_second(train_cfgs["ppo"], cfg.seconds, cfg.seed, envs)
@@ -212,20 +225,27 @@ def job(cfg: DictConfig) -> None:
     print(f"wall time {result['wall_s']:.0f} s; wrote {output_dir() / 'bench_train.json'}")
 
 
-def layouts(cfg: DictConfig, algo: str | None = None) -> list[tuple[int, int]]:
-    """(workers, envs per worker) of each cell: every worker count with one env, then (for
-    ``batched_algos``; all of them for ``algo=None``) one worker with each batch."""
+def layouts(cfg: DictConfig, algo: str | None = None) -> list[tuple[int, int, bool]]:
+    """(workers, envs per worker, overlapped) of each cell: every worker count with one env, then (for
+    ``batched_algos``; all of them for ``algo=None``) one worker with each batch, then (for
+    ``overlapped_algos``) those batches again with collection during the update."""
     batched = algo is None or algo in cfg.batched_algos
-    return [(w, 1) for w in cfg.workers] + [(1, k) for k in cfg.envs_per_worker if batched]
+    overlapped = algo is None or algo in cfg.overlapped_algos
+    return (
+        [(w, 1, False) for w in cfg.workers]
+        + [(1, k, False) for k in cfg.envs_per_worker if batched]
+        + [(1, k, True) for k in cfg.envs_per_worker if overlapped]
+    )
 
 
-def cell_name(workers: int, envs: int) -> str:
+def cell_name(workers: int, envs: int, overlap: bool = False) -> str:
     name = f"{workers} worker{'s' if workers > 1 else ''}"
-    return name if envs == 1 else f"{name} x {envs} envs"
+    name = name if envs == 1 else f"{name} x {envs} envs"
+    return f"{name}, overlapped" if overlap else name
 
 
 def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: dict[str, tuple[float, dict]]) -> None:
-    names = [cell_name(w, k) for w, k in layouts(cfg)]
+    names = [cell_name(w, k, o) for w, k, o in layouts(cfg)]
     first, last = cell_name(cfg.workers[0], 1), cell_name(cfg.workers[-1], 1)
     fastest = "best ÷ env"
     ceiling = f" env in {cfg.workers[-1]} processes ÷ 1 |" if cfg.workers[-1] > 1 else ""

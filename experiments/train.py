@@ -29,7 +29,7 @@ from experiments import configs, plots, tasks
 from experiments.cli import output_dir, run
 from experiments.learned import load_checkpoint
 from experiments.tasks import Task
-from marl import Learner, StopTraining, make_learner
+from marl import LEARNERS, Learner, StopTraining, make_learner
 from marl import checkpoint as ckpt
 from marl.logs import TrainingLog
 
@@ -37,7 +37,9 @@ from marl.logs import TrainingLog
 def check(cfg: DictConfig) -> None:
     task, env = configs.env_config(cfg.env)
     algo = configs.algo_config(cfg.algo, task, env)
-    workers = configs.collector_config(cfg.collector).workers
+    collector = configs.collector_config(cfg.collector)
+    LEARNERS[algo.name].learner.check_collector(algo.name, collector)
+    workers = collector.workers
     if getattr(algo, "frames_per_batch", workers) % workers:
         raise ConfigError(
             "algo.frames_per_batch",

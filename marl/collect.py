@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import torch
-from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
 from torchrl.envs import Compose, EnvBase, ParallelEnv, RewardSum, StepCounter, Transform, TransformedEnv
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
@@ -74,6 +74,14 @@ def standard_start_method(make: Any) -> None:
         multiprocessing.set_start_method("forkserver", force=True)
 
 
+class OverlappedCollector(MultiAsyncCollector):
+    """TorchRL's MultiAsyncCollector with its one worker's batches shaped as MultiSyncCollector stacks them."""
+
+    def iterator(self):
+        for batch in super().iterator():
+            yield batch.unsqueeze(0)
+
+
 def make_collector(
     make: EnvMaker,
     make_vector: Callable[[int], EnvBase] | None,
@@ -103,6 +111,20 @@ def make_collector(
             sync=True,
         )
         collector.update_policy_weights_(policy)
+    elif cfg.overlap:
+        standard_start_method(make)
+        collector = OverlappedCollector(
+            makers,
+            policy,
+            frames_per_batch=frames_per_batch,
+            total_frames=total_frames,
+            init_random_frames=init_random_frames,
+            # The iterator sends the weights just before it tells the worker to go on, while the
+            # worker waits: every batch is collected with one set of weights, the one from before
+            # the learner's update on the batch before it.
+            update_at_each_batch=True,
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
+        )
     else:
         standard_start_method(make)
         collector = MultiSyncCollector(

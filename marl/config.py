@@ -22,6 +22,10 @@ class CollectorConfig:
     envs_per_worker: int = 1
     backend: str = "process"  # process: torchrl MultiSyncCollector; ray: torchrl RayCollector
     ray_address: str | None = None  # None starts a local Ray cluster
+    # Off-policy learners, one worker: the worker collects the next batch while the learner updates
+    # on this one (TorchRL's MultiAsyncCollector), so a batch is collected with weights one update
+    # behind. Weights move only between batches, so a seed still gives one trajectory.
+    overlap: bool = False
 
     def validate(self, key: str = "collector") -> None:
         if self.workers < 1:
@@ -31,6 +35,13 @@ class CollectorConfig:
         if self.backend not in COLLECTOR_BACKENDS:
             raise ConfigError(
                 f"{key}.backend", f"must be one of {', '.join(COLLECTOR_BACKENDS)} (got {self.backend!r})"
+            )
+        if self.overlap and (self.workers != 1 or self.backend != "process"):
+            # With several workers the batches would arrive in the order the workers finish them.
+            raise ConfigError(
+                f"{key}.overlap",
+                f"needs collector.workers=1 and backend=process, so that runs reproduce "
+                f"(got workers={self.workers}, backend={self.backend})",
             )
 
 

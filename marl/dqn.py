@@ -27,6 +27,8 @@ class QLearner(TorchRLLearner):
     Subclasses build ``loss``, ``optimizer``, ``target`` (HardUpdate) and ``exploration``.
     """
 
+    off_policy = True
+
     def _q_step(self, loss: torch.Tensor) -> float:
         self.optimizer.zero_grad()
         loss.backward()

@@ -19,6 +19,7 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from controllers.errors import ConfigError
 from marl.collect import make_collector
 from marl.config import CollectorConfig
 from marl.envs import GROUP, EnvSource
@@ -98,9 +99,21 @@ def set_rng_state(state: dict[str, Any]) -> None:
 class Learner(ABC):
     """The API: built from an ``EnvSource`` and a config; ``train``, ``policy``, ``state_dict``."""
 
+    # Learns from batches that older weights collected, so a worker may collect during the update.
+    off_policy: bool = False
+
+    @classmethod
+    def check_collector(cls, name: str, collector: CollectorConfig) -> None:
+        if collector.overlap and not cls.off_policy:
+            raise ConfigError(
+                "collector.overlap",
+                f"only for the off-policy learners (dqn, double_dqn, dueling_dqn, vdn, qmix); algo={name} is not one",
+            )
+
     def __init__(self, source: EnvSource, cfg: Any, collector: CollectorConfig, seed: int) -> None:
         cfg.validate()
         collector.validate()
+        self.check_collector(cfg.name, collector)
         self.source, self.cfg, self.collector_cfg, self.seed = source, cfg, collector, seed
         self.frames_done = 0
         self.updates_done = 0
@@ -208,7 +221,8 @@ class TorchRLLearner(Learner):
             for batch in collector:
                 self.frames_done += batch.numel()  # before learning: a Ctrl-C mid-update keeps the count
                 stats = self._learn(batch)
-                collector.update_policy_weights_(policy)
+                if not self.collector_cfg.overlap:  # overlapped, the collector sends them between batches
+                    collector.update_policy_weights_(policy)
                 stats.update(episode_stats(batch, self.source.multi_agent))
                 stats["frames"] = float(self.frames_done)
                 for callback in callbacks:

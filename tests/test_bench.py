@@ -93,7 +93,7 @@ def test_the_training_table_sets_two_workers_beside_the_env_alone_in_two_process
 
     from experiments.bench_train import print_table
 
-    cfg = OmegaConf.create({"workers": [1, 2], "envs_per_worker": [], "batched_algos": []})
+    cfg = OmegaConf.create({"workers": [1, 2], "envs_per_worker": [], "batched_algos": [], "overlapped_algos": []})
     rows = {
         "dqn": {
             "env": "ring",
@@ -119,3 +119,20 @@ def test_highway_sweep_times_both_backends_and_highway_v0(run_cli, tmp_path):
         ("highway-v0 (its defaults, 1 s steps)", 50),
     ]
     assert all(r["steps_per_s"] > 0 for r in rows) and (tmp_path / "scaling.png").stat().st_size > 10_000
+
+
+def test_the_off_policy_algos_get_their_batched_cells_again_overlapped():
+    from omegaconf import OmegaConf
+
+    from experiments.bench_train import cell_name, layouts
+
+    cfg = OmegaConf.create(
+        {"workers": [1, 2], "envs_per_worker": [8], "batched_algos": ["dqn", "ppo"], "overlapped_algos": ["dqn"]}
+    )
+    assert [cell_name(*cell) for cell in layouts(cfg, "dqn")] == [
+        "1 worker",
+        "2 workers",
+        "1 worker x 8 envs",
+        "1 worker x 8 envs, overlapped",
+    ]
+    assert (1, 8, True) not in layouts(cfg, "ppo")

@@ -1,5 +1,6 @@
 """The learner API on real envs: every algorithm trains, checkpoints reload exactly, resume continues."""
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -216,6 +217,48 @@ def test_a_dqn_round_takes_one_step_per_train_every_frames_on_minibatches_of_onl
     assert stored - {"index"} == set(learner.loss.in_keys), "the buffer stores what the loss reads (and its index)"
     drawn = torch.stack([minibatch["observation"] for minibatch in minibatches[:10]])
     assert not torch.equal(drawn[0], drawn[1]), "each step of a round has its own minibatch"
+
+
+@pytest.mark.parametrize("envs", [1, 4])
+def test_an_overlapped_worker_collects_each_batch_with_the_weights_from_before_the_last_update(envs):
+    cfg = dataclasses.replace(ALGOS["dqn"], frames_per_batch=48, init_random_frames=0, train_every=4)
+
+    def run():
+        learner = make_learner(source_for("ring", "dqn"), cfg, CollectorConfig(envs_per_worker=envs, overlap=True), 0)
+        learn, seen = learner._learn, []
+
+        def recording(batch):
+            seen.append((batch.clone(), copy.deepcopy(learner.actor)))  # the batch, and the weights before it
+            return learn(batch)
+
+        learner._learn = recording
+        learner.train(5 * 48)
+        return learner, seen
+
+    learner, seen = run()
+    shape = (1, 48) if envs == 1 else (1, envs, 48 // envs)  # as MultiSyncCollector stacks one worker's batch
+    assert [tuple(batch.batch_size) for batch, _ in seen] == [shape] * 5
+    for k in range(2, 5):  # batch k came from the weights before the update on batch k - 1
+        batch, _ = seen[k]
+        replayed = seen[k - 1][1](batch.select("observation").clone())
+        assert torch.allclose(replayed["action_value"], batch["action_value"])
+        assert not torch.allclose(
+            seen[k][1](batch.select("observation").clone())["action_value"], batch["action_value"]
+        )
+    again, _ = run()
+    assert all(torch.equal(a, b) for a, b in zip(learner.loss.parameters(), again.loss.parameters()))
+
+
+@pytest.mark.parametrize(
+    "algo, collector, problem",
+    [
+        ("ppo", CollectorConfig(overlap=True), "only for the off-policy learners"),
+        ("dqn", CollectorConfig(workers=2, overlap=True), "needs collector.workers=1"),
+    ],
+)
+def test_overlap_is_refused_where_it_would_change_what_is_learned(algo, collector, problem):
+    with pytest.raises(ValueError, match=f"collector.overlap: {problem}"):
+        make_learner(source_for("ring", algo), ALGOS[algo], collector, seed=0)
 
 
 def test_egreedy_anneals_as_torchrls_egreedy_module_bit_for_bit():

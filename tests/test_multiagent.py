@@ -349,6 +349,25 @@ def test_two_collector_workers_give_the_same_network_for_the_same_seed(algo):
 
 
 @pytest.mark.parametrize("algo", ["vdn", "qmix"])
+def test_an_overlapped_worker_gives_the_same_network_for_the_same_seed(algo):
+    def run() -> tuple[list[torch.Tensor], list[torch.Tensor], list]:
+        collector = CollectorConfig(envs_per_worker=2, overlap=True)
+        learner = make_learner(tasks.env_source(ring_multi(algo)), ALGOS[algo], collector, seed=3)
+        samples = []
+        learner.loss.register_forward_pre_hook(lambda _, args: samples.append(args[0]))
+        initial = [p.detach().clone() for p in learner.loss.parameters()]
+        learner.train(600)
+        return initial, [p.detach().clone() for p in learner.loss.parameters()], samples
+
+    (initial, first, samples), (_, second, _) = run(), run()
+    assert samples and not all(torch.equal(a, b) for a, b in zip(initial, first, strict=True))
+    assert all(torch.equal(a, b) for a, b in zip(first, second, strict=True))
+    for sample in samples:  # the batches of the overlapped worker still make whole trajectories
+        traj = sample["collector", "traj_ids"]
+        assert (traj == traj[:, :1]).all()
+
+
+@pytest.mark.parametrize("algo", ["vdn", "qmix"])
 def test_a_value_decomposition_round_takes_one_step_per_train_every_frames_on_its_own_sequences(algo):
     cfg = dataclasses.replace(ALGOS[algo], train_every=20)
     learner = make_learner(EnvSource.probe(signals, "signals"), cfg, CollectorConfig(), seed=0)
