@@ -2,7 +2,7 @@
 each beside the env's own rate, measured in the same run, and SB3's PPO on the same env.
 
     python -m experiments.bench_train                      # every algo: 1 worker, 2 workers, 1 worker x 8 envs
-                                                           # (and DQN, VDN, QMIX with that worker overlapped)
+                                                           # (and DQN with that worker overlapped)
     python -m experiments.bench_train algos=[shared_ppo,independent_ppo,vdn,qmix]  # several-agent algos
     python -m experiments.bench_train algos=[ppo] workers=[1,2] seconds=30 sb3=false
     python -m experiments.bench_train algos=[ppo,dqn] 'envs_per_worker=[4,8,16]'   # batched envs per worker
@@ -230,7 +230,7 @@ def layouts(cfg: DictConfig, algo: str | None = None) -> list[tuple[int, int, bo
     ``batched_algos``; all of them for ``algo=None``) one worker with each batch, then (for
     ``overlapped_algos``) those batches again with collection during the update."""
     batched = algo is None or algo in cfg.batched_algos
-    overlapped = algo is None or algo in cfg.overlapped_algos
+    overlapped = bool(cfg.overlapped_algos) if algo is None else algo in cfg.overlapped_algos
     return (
         [(w, 1, False) for w in cfg.workers]
         + [(1, k, False) for k in cfg.envs_per_worker if batched]

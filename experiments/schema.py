@@ -101,7 +101,7 @@ class BenchTrainSchema:
     )  # the algos those cells run for
     # and, for these off-policy algos, the same cells with the next batch collected during the update
     # (collector.overlap)
-    overlapped_algos: list[str] = field(default_factory=lambda: ["dqn", "vdn", "qmix"])
+    overlapped_algos: list[str] = field(default_factory=lambda: ["dqn"])
     min_frames_per_env: int = 125  # those cells' frames_per_batch: at least this many per env
     seconds: float = 2.0  # timed wall seconds per cell, after its first batch
     env_seconds: float = 1.0  # timed wall seconds of each training env by itself

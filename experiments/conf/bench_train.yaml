@@ -11,7 +11,7 @@ algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]
 workers: [1, 2]
 envs_per_worker: [8]   # and cells of 1 worker stepping 8 envs as one batch (collector.envs_per_worker:
 batched_algos: [dqn, ppo, shared_ppo, independent_ppo, vdn, qmix]   # on the ring, 8 rings in one simulation)
-overlapped_algos: [dqn, vdn, qmix]   # and those cells with collector.overlap=true (off-policy only)
+overlapped_algos: [dqn]   # and those cells with collector.overlap=true (off-policy only; vdn, qmix gain 16-19 %)
 min_frames_per_env: 125     # in those cells, frames_per_batch >= this x the envs
 seconds: 2.0
 env_seconds: 1.0
