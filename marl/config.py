@@ -60,6 +60,9 @@ class DQNConfig:
     frames_per_batch: int = 200  # frames collected between rounds of updates
     train_every: int = 1  # one gradient step per this many frames
     target_update: int = 50  # gradient steps between hard target updates (seed: 50)
+    # > 0: a Polyak target instead, moved this fraction of the way to the online network every step
+    # (TorchRL's SoftUpdate; target_update is then unused)
+    target_tau: float = 0.0
     eps_init: float = 1.0
     eps_end: float = 0.05
     eps_frames: int = 50_000  # frames over which epsilon anneals linearly
@@ -80,7 +83,7 @@ class DQNConfig:
             "target_update",
             "reward_scale",
         )
-        _unit(key, self, "gamma", "eps_init", "eps_end")
+        _unit(key, self, "gamma", "eps_init", "eps_end", "target_tau")
         _non_negative(key, self, "eps_frames", "init_random_frames", "grad_clip")
         if self.eps_end > self.eps_init:
             raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")
@@ -176,6 +179,9 @@ class ValueDecompositionConfig:
     frames_per_batch: int = 600
     train_every: int = 8  # one gradient step per this many frames
     target_update: int = 200  # gradient steps between hard target updates
+    # > 0: a Polyak target instead, moved this fraction of the way to the online network every step
+    # (TorchRL's SoftUpdate; target_update is then unused)
+    target_tau: float = 0.0
     eps_init: float = 1.0
     eps_end: float = 0.05
     eps_frames: int = 50_000
@@ -205,7 +211,7 @@ class ValueDecompositionConfig:
             "target_update",
             "reward_scale",
         )
-        _unit(key, self, "gamma", "eps_init", "eps_end")
+        _unit(key, self, "gamma", "eps_init", "eps_end", "target_tau")
         _non_negative(key, self, "eps_frames", "init_random_frames", "grad_clip")
         if self.eps_end > self.eps_init:
             raise ConfigError(f"{key}.eps_end", f"must be <= eps_init={self.eps_init} (got {self.eps_end})")

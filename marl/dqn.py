@@ -1,6 +1,6 @@
 """DQN, Double DQN and Dueling DQN from TorchRL's parts.
 
-collector -> TensorDictReplayBuffer -> DQNLoss (double optional) -> Adam -> HardUpdate,
+collector -> TensorDictReplayBuffer -> DQNLoss (double optional) -> Adam -> HardUpdate (or SoftUpdate),
 with EGreedyModule (marl.exploration.EGreedy) exploring. ``algo.dueling`` swaps the MLP for DuelingMlpDQNet and combines
 freely with ``algo.double``.
 """
@@ -14,7 +14,7 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.modules import QValueActor
-from torchrl.objectives import DQNLoss, HardUpdate
+from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate
 
 from marl.exploration import EGreedy
 from marl.learner import TorchRLLearner
@@ -24,10 +24,16 @@ from marl.networks import dueling_q_net, mlp
 class QLearner(TorchRLLearner):
     """What DQN and the value-decomposition learners share: a gradient step with a target network, and their state.
 
-    Subclasses build ``loss``, ``optimizer``, ``target`` (HardUpdate) and ``exploration``.
+    Subclasses build ``loss``, ``optimizer``, ``target`` (``_target_updater()``) and ``exploration``.
     """
 
     off_policy = True
+
+    def _target_updater(self) -> HardUpdate | SoftUpdate:
+        """A copy of the online network every ``target_update`` steps, or with ``target_tau`` a Polyak average."""
+        if self.cfg.target_tau > 0:
+            return SoftUpdate(self.loss, tau=self.cfg.target_tau)
+        return HardUpdate(self.loss, value_network_update_interval=self.cfg.target_update)
 
     def _q_step(self, loss: torch.Tensor) -> float:
         self.optimizer.zero_grad()
@@ -43,14 +49,15 @@ class QLearner(TorchRLLearner):
             "loss": self.loss.state_dict(),  # the Q-network(s), the mixer if any, and their target copies
             "optimizer": self.optimizer.state_dict(),
             "exploration": self.exploration.state_dict(),
-            "target_update_counter": self.target.counter,
+            "target_update_counter": getattr(self.target, "counter", 0),  # SoftUpdate keeps no count
         }
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.exploration.load_state_dict(state["exploration"])
-        self.target.counter = state["target_update_counter"]
+        if isinstance(self.target, HardUpdate):
+            self.target.counter = state["target_update_counter"]
 
 
 class DQNLearner(QLearner):
@@ -68,7 +75,7 @@ class DQNLearner(QLearner):
             self.actor, delay_value=True, double_dqn=cfg.double, loss_function=cfg.loss, action_space=spec
         )
         self.loss.make_value_estimator(gamma=cfg.gamma)
-        self.target = HardUpdate(self.loss, value_network_update_interval=cfg.target_update)
+        self.target = self._target_updater()
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
         # No batch_size: a round of updates draws all its minibatches in one sample (_learn).
         self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size))

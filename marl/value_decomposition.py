@@ -1,7 +1,7 @@
 """VDN and QMIX from TorchRL's parts: centralised training, decentralised execution.
 
 collector -> episodes stored as sequences (TensorDictReplayBuffer + SliceSampler over the
-collector's trajectory ids) -> QMixerLoss with VDNMixer or QMixer -> Adam -> HardUpdate.
+collector's trajectory ids) -> QMixerLoss with VDNMixer or QMixer -> Adam -> HardUpdate (or SoftUpdate).
 Agents act on a shared recurrent Q-network (marl.recurrent) of their own observation and last
 action, exploring with EGreedyModule (marl.exploration.EGreedy); the QMIX mixer also sees the env's ``state()``.
 """
@@ -16,7 +16,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.data import Composite, LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.data.replay_buffers.samplers import SliceSampler
 from torchrl.modules import QMixer, QValueModule, VDNMixer
-from torchrl.objectives import HardUpdate, QMixerLoss, ValueEstimators
+from torchrl.objectives import QMixerLoss, ValueEstimators
 
 from marl.dqn import QLearner
 from marl.envs import GROUP
@@ -73,7 +73,7 @@ class ValueDecompositionLearner(QLearner):
             self.loss.make_value_estimator(ValueEstimators.TDLambda, gamma=cfg.gamma, lmbda=cfg.lmbda)
         else:
             self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
-        self.target = HardUpdate(self.loss, value_network_update_interval=cfg.target_update)
+        self.target = self._target_updater()
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
         self.reward_sum, self.reward_count = 0.0, 0
         self.buffer = TensorDictReplayBuffer(

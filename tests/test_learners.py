@@ -261,6 +261,23 @@ def test_overlap_is_refused_where_it_would_change_what_is_learned(algo, collecto
         make_learner(source_for("ring", algo), ALGOS[algo], collector, seed=0)
 
 
+def test_a_polyak_target_moves_target_tau_of_the_way_to_the_online_network_each_step(tmp_path):
+    cfg = dataclasses.replace(ALGOS["dqn"], target_tau=0.1)
+    learner = make_learner(source_for("cartpole", "dqn"), cfg, CollectorConfig(), seed=0)
+    learner.train(100)
+    online, target = learner.loss.value_network_params, learner.loss.target_value_network_params
+    before = target.clone()
+    learner._q_step(learner.loss(learner.buffer.sample(16))["loss"])
+    expected = before.apply(lambda old, new: 0.9 * old + 0.1 * new, online.detach())
+    assert all(torch.allclose(a, b) for a, b in zip(expected.values(True, True), target.values(True, True)))
+    assert not all(torch.equal(a, b) for a, b in zip(before.values(True, True), target.values(True, True)))
+    path = tmp_path / "soft.pt"  # a checkpoint of it saves and reloads
+    ckpt.save(path, learner, "dqn", dataclasses.asdict(cfg), tasks.identity(CartPoleSchema()), {})
+    reloaded = make_learner(source_for("cartpole", "dqn"), cfg, CollectorConfig(), seed=1)
+    reloaded.load_state_dict(ckpt.load(path)["learner"])
+    assert all(torch.equal(a, b) for a, b in zip(reloaded.loss.parameters(), learner.loss.parameters()))
+
+
 def test_egreedy_anneals_as_torchrls_egreedy_module_bit_for_bit():
     from torchrl.data import Categorical
     from torchrl.modules import EGreedyModule

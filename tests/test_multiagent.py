@@ -349,6 +349,23 @@ def test_two_collector_workers_give_the_same_network_for_the_same_seed(algo):
 
 
 @pytest.mark.parametrize("algo", ["vdn", "qmix"])
+def test_a_polyak_target_trails_the_online_agent_network(algo):
+    cfg = dataclasses.replace(ALGOS[algo], target_tau=0.05)
+    learner = make_learner(tasks.env_source(ring_multi(algo)), cfg, CollectorConfig(), seed=0)
+    learner.train(300)
+    online = learner.loss.local_value_network_params.detach()
+    target = learner.loss.target_local_value_network_params
+    pairs = list(zip(online.values(True, True), target.values(True, True)))
+    assert learner.updates_done > 0 and not any(torch.equal(a, b) for a, b in pairs)
+    before = target.clone()
+    with learner.net.sequence_mode():
+        learner._q_step(learner.loss(learner.buffer.sample().reshape(cfg.batch_size, cfg.seq_len))["loss"])
+    online = learner.loss.local_value_network_params.detach()
+    expected = before.apply(lambda old, new: 0.95 * old + 0.05 * new, online)
+    assert all(torch.allclose(a, b) for a, b in zip(expected.values(True, True), target.values(True, True)))
+
+
+@pytest.mark.parametrize("algo", ["vdn", "qmix"])
 def test_an_overlapped_worker_gives_the_same_network_for_the_same_seed(algo):
     def run() -> tuple[list[torch.Tensor], list[torch.Tensor], list]:
         collector = CollectorConfig(envs_per_worker=2, overlap=True)
