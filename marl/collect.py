@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import torch
+from tensordict import TensorDictBase
 from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
 from torchrl.envs import Compose, EnvBase, ParallelEnv, RewardSum, StepCounter, Transform, TransformedEnv
 from torchrl.weight_update import SharedMemWeightSyncScheme
@@ -77,7 +78,7 @@ def standard_start_method(make: Any) -> None:
 class OverlappedCollector(MultiAsyncCollector):
     """TorchRL's MultiAsyncCollector with its one worker's batches shaped as MultiSyncCollector stacks them."""
 
-    def iterator(self):
+    def iterator(self) -> Iterator[TensorDictBase]:
         for batch in super().iterator():
             yield batch.unsqueeze(0)
 
