@@ -9,14 +9,21 @@ each beside the env's own rate, measured in the same run, and SB3's PPO on the s
     python -m experiments.bench_train algos=[dqn] "overrides=['algo.train_every=1']"  # train-config overrides
 
 Each cell trains a fresh learner with its algo's defaults (conf/algo + conf/tuned/<env>_<algo>.yaml,
-then ``algo_overrides`` and ``overrides``) and times ``seconds`` of it, from the end of the first batch
-after the random warm-up frames (the first batch pays for starting the workers). The env's own
-rate is the same env and config stepped with random actions in one process, resets (and their
-warm-up) included: what one env gives in one process. The ``envs_per_worker`` cells, for the
-algos in ``batched_algos``, use one worker that steps that many envs as one batch
-(``collector.envs_per_worker``: on the ring, all of them in the worker's one simulation, so such
-a cell can pass the one env's rate); their ``frames_per_batch`` is raised to
-``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
+then ``algo_overrides`` and ``overrides``) and times ``seconds`` of it, from the end of the first
+batch after the random warm-up frames (the first batch pays for starting the workers) and after
+the first update (VDN and QMIX wait for a replay of several batches). Each cell also gives the
+share of its time spent in the update, and the table the most that share lets the most workers
+give (Amdahl: they split only the collection).
+
+The env's own rate is the same env and config stepped with random actions in one process, resets
+(and their warm-up) included: what one env gives in one process. With several workers it is the
+mean of that many processes stepping it at once where that reads higher: the one process met a
+slow moment of the machine.
+
+The ``envs_per_worker`` cells, for the algos in ``batched_algos``, use one worker that steps that
+many envs as one batch (``collector.envs_per_worker``: on the ring, all of them in the worker's
+one simulation, so such a cell can pass the one env's rate); their ``frames_per_batch`` is raised
+to ``min_frames_per_env`` per env and rounded up to a multiple of the envs, which leaves the
 updates per frame as they are (DQN's 200-frame batch would give 8 envs 25 steps each). The
 overlapped cells, for the off-policy ``overlapped_algos``, are those again with
 ``collector.overlap=true``: the worker collects the next batch while the learner updates. SB3's
@@ -30,6 +37,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 from hydra import compose
@@ -73,6 +81,17 @@ def train_config(cfg: DictConfig, algo: str) -> DictConfig:
     return compose("train", overrides=[f"algo={algo}", f"env={env}", *own, *cfg.overrides])
 
 
+@dataclass(frozen=True)
+class CellTiming:
+    frames_per_s: float
+    update_share: float  # of the timed wall time, the part spent in the learner's update (its _learn)
+
+    def bound_with(self, workers: int, timed_workers: int = 1) -> float:
+        """The most ``workers`` workers can give over this cell of ``timed_workers`` (Amdahl): the
+        collection split among more workers, the update, which the workers wait for, as it is."""
+        return 1.0 / (self.update_share + (1.0 - self.update_share) * timed_workers / workers)
+
+
 def frames_per_second(
     cfg: DictConfig,
     workers: int,
@@ -81,7 +100,7 @@ def frames_per_second(
     seed: int,
     min_frames_per_env: int = 1,
     overlap: bool = False,
-) -> float:
+) -> CellTiming:
     task, env_cfg = configs.env_config(cfg.env)
     algo_cfg = configs.algo_config(cfg.algo, task, env_cfg)
     count = workers * envs
@@ -90,18 +109,31 @@ def frames_per_second(
     collector = CollectorConfig(workers=workers, envs_per_worker=envs, overlap=overlap)
     learner = make_learner(task.env_source(env_cfg), algo_cfg, collector, seed)
     start_after = learner._init_random_frames() + learner._frames_per_batch()
-    marks: list[tuple[float, int]] = []
+    marks: list[tuple[float, int, float]] = []
+    learning = [0.0]  # seconds spent in the update so far
+    learn = learner._learn
+
+    def timed_learn(batch: Any) -> dict[str, float]:
+        begun = time.perf_counter()
+        try:
+            return learn(batch)
+        finally:
+            learning[0] += time.perf_counter() - begun
+
+    learner._learn = timed_learn  # type: ignore[method-assign]  # this learner only, to split its time
 
     def clock(lr: Any, _: dict) -> None:
-        if lr.frames_done < start_after:
+        # From a batch after the first update on: VDN and QMIX, say, wait for a replay of several
+        # batches of sequences, and a window before that would time collection alone.
+        if lr.frames_done < start_after or lr.updates_done == 0:
             return
-        marks.append((time.perf_counter(), lr.frames_done))
+        marks.append((time.perf_counter(), lr.frames_done, learning[0]))
         if len(marks) >= 2 and marks[-1][0] - marks[0][0] >= seconds:
             raise StopTraining
 
     learner.train(10**12, [clock])
-    (t0, f0), (t1, f1) = marks[0], marks[-1]
-    return (f1 - f0) / (t1 - t0)
+    (t0, f0, l0), (t1, f1, l1) = marks[0], marks[-1]
+    return CellTiming((f1 - f0) / (t1 - t0), (l1 - l0) / (t1 - t0))
 
 
 def sb3_ppo_frames_per_second(
@@ -163,6 +195,14 @@ def sb3_ppo_frames_per_second(
     return (f1 - f0) / (t1 - t0), settings
 
 
+def env_rate_taken(alone: float, at_once: list[float]) -> float:
+    """The env's own rate every learner is set beside: the one process's, or the mean of the
+    processes stepping at the same time where that is higher. Each of those has no more than a
+    core of its own, so a higher mean says the one process was timed in a slow moment of this
+    machine; taking the higher keeps the "÷ env" ratios from reading high on it."""
+    return max(alone, sum(at_once) / len(at_once))
+
+
 def env_key(cfg: DictConfig) -> str:
     return json.dumps(OmegaConf.to_container(cfg.env, resolve=True), sort_keys=True)
 
@@ -174,6 +214,7 @@ def job(cfg: DictConfig) -> None:
     # With several workers, also the env alone in that many processes at once: the machine's own
     # ceiling for "N workers ÷ 1 worker", whatever the learner does.
     env_rates: dict[str, float] = {}
+    alone_rates: dict[str, float] = {}  # the one process's reading, where env_rates takes the processes' mean
     at_once: dict[str, list[float]] = {}
     processes = cfg.workers[-1]
     for algo, train_cfg in train_cfgs.items():
@@ -183,25 +224,38 @@ def job(cfg: DictConfig) -> None:
             print(f"  env={train_cfg.env.name} ({algo}'s config) itself: {env_rates[key]:8.0f} frames/s", flush=True)
             if processes > 1:
                 at_once[key] = env_frames_per_second_at_once(train_cfg.env, processes, cfg.env_seconds, cfg.seed)
+                alone = alone_rates[key] = env_rates[key]
+                env_rates[key] = env_rate_taken(alone, at_once[key])
                 print(
                     f"  the same env in {processes} processes at once: "
-                    f"{' + '.join(f'{rate:.0f}' for rate in at_once[key])} = {sum(at_once[key]):.0f} frames/s, "
-                    f"{sum(at_once[key]) / env_rates[key]:.2f}x one process",
+                    f"{' + '.join(f'{rate:.0f}' for rate in at_once[key])} = {sum(at_once[key]):.0f} frames/s; "
+                    f"the env's rate taken: {env_rates[key]:.0f} frames/s"
+                    + (" (their mean: the one process read lower)" if env_rates[key] > alone else ""),
                     flush=True,
                 )
     rows: dict[str, dict[str, Any]] = {}
     for algo, train_cfg in train_cfgs.items():
         key = env_key(train_cfg)
-        row: dict[str, Any] = {"env": train_cfg.env.name, "env_frames_per_s": env_rates[key], "cells": {}}
+        row: dict[str, Any] = {
+            "env": train_cfg.env.name,
+            "env_frames_per_s": env_rates[key],
+            "cells": {},
+            "update_share": {},
+        }
         if key in at_once:
             row["env_frames_per_s_at_once"] = at_once[key]
+            row["env_frames_per_s_one_process"] = alone_rates[key]
         for workers, envs, overlap in layouts(cfg, algo):
             cell_start = time.perf_counter()
-            fps = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env, overlap)
-            name = cell_name(workers, envs, overlap)
-            row["cells"][name] = fps
+            timing = frames_per_second(train_cfg, workers, envs, cfg.seconds, cfg.seed, cfg.min_frames_per_env, overlap)
+            name, fps = cell_name(workers, envs, overlap), timing.frames_per_s
+            row["cells"][name], row["update_share"][name] = fps, timing.update_share
             ratio, took = fps / env_rates[key], time.perf_counter() - cell_start
-            print(f"  {algo:<16} {name:<32} {fps:8.0f} frames/s  ({ratio:.2f}x the env; {took:.0f} s)", flush=True)
+            print(
+                f"  {algo:<16} {name:<32} {fps:8.0f} frames/s  ({ratio:.2f}x the env; "
+                f"{timing.update_share:.0%} of it updating; {took:.0f} s)",
+                flush=True,
+            )
         rows[algo] = row
     sb3: dict[str, tuple[float, dict[str, Any]]] = {}
     if cfg.sb3 and "ppo" in train_cfgs:
@@ -248,11 +302,13 @@ def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: dict[str,
     names = [cell_name(w, k, o) for w, k, o in layouts(cfg)]
     first, last = cell_name(cfg.workers[0], 1), cell_name(cfg.workers[-1], 1)
     fastest = "best ÷ env"
-    ceiling = f" env in {cfg.workers[-1]} processes ÷ 1 |" if cfg.workers[-1] > 1 else ""
+    most = cfg.workers[-1]
+    # the machine's ceiling for N workers (the env alone in N processes), and the learner's own (its update)
+    ceiling = f" env in {most} processes ÷ env | most by {first}'s update share |" if most > 1 else ""
     print(
         f"\n| algo | env | env frames/s | {' | '.join(names)} | {first} ÷ env | {fastest} | {last} ÷ {first} |{ceiling}"
     )
-    print("|---|---|---|" + "---|" * (len(names) + 3 + bool(ceiling)))
+    print("|---|---|---|" + "---|" * (len(names) + 3 + 2 * bool(ceiling)))
     for algo, row in rows.items():
         cells, env_rate = row["cells"], row["env_frames_per_s"]
         values = " | ".join(f"{cells[name]:.0f}" if name in cells else "" for name in names)
@@ -260,7 +316,10 @@ def print_table(cfg: DictConfig, rows: dict[str, dict[str, Any]], sb3: dict[str,
             f"{cells[first] / env_rate:.2f} | {max(cells.values()) / env_rate:.2f} | {cells[last] / cells[first]:.2f}x"
         )
         if ceiling:
-            ratios += f" | {sum(row['env_frames_per_s_at_once']) / env_rate:.2f}x"
+            share = row.get("update_share", {}).get(first)
+            timing = None if share is None else CellTiming(cells[first], share)
+            bound = "" if timing is None else f"{timing.bound_with(most, cfg.workers[0]):.2f}x"
+            ratios += f" | {sum(row['env_frames_per_s_at_once']) / env_rate:.2f}x | {bound}"
         print(f"| {algo} | {row['env']} | {env_rate:.0f} | {values} | {ratios} |")
     if sb3 and "ppo" in rows:
         cells = rows["ppo"]["cells"]

@@ -54,11 +54,31 @@ def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, m
     timed = json.loads((tmp_path / "bench_train.json").read_text())
     ppo = timed["rows"]["ppo"]
     assert ppo["env_frames_per_s"] > 0 and ppo["cells"]["1 worker"] > 0 and ppo["cells"]["1 worker x 2 envs"] > 0
+    assert set(ppo["update_share"]) == set(ppo["cells"]) and all(0 < u < 1 for u in ppo["update_share"].values())
     one, two = timed["sb3_ppo"]["1 worker"], timed["sb3_ppo"]["1 worker x 2 envs"]
     assert (one["envs"], one["n_steps"], two["envs"], two["n_steps"]) == (1, 200, 2, 100)  # the same batch
     assert one["frames_per_s"] > 0 and two["frames_per_s"] > 0
     assert "tmarl PPO / SB3 on the same envs" in result.stdout and "1 worker x 2 envs" in result.stdout
     assert not list(scratch.glob("SB3-*")), "the benchmark leaves nothing in the temp folder"
+
+
+def test_a_bench_train_cell_times_training_not_the_collection_before_the_first_update(run_cli, tmp_path):
+    # VDN updates only once its replay holds 4 x batch_size x seq_len frames (1,280 here), after
+    # several of these 200-frame batches: a window from the first batch on would time collection alone
+    args = [
+        "algos=[vdn]",
+        "workers=[1]",
+        "envs_per_worker=[]",
+        "overlapped_algos=[]",
+        "seconds=0.5",
+        "env_seconds=0.2",
+        "sb3=false",
+        "algo_overrides.vdn=['algo.frames_per_batch=200','algo.init_random_frames=200','env.warmup_s=1']",
+    ]
+    result = run_cli("experiments.bench_train", *args, f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr
+    vdn = json.loads((tmp_path / "bench_train.json").read_text())["rows"]["vdn"]
+    assert vdn["cells"]["1 worker"] > 0 and vdn["update_share"]["1 worker"] > 0.05
 
 
 def test_highway_bench_reports_the_best_of_alternating_runs_and_the_ratio_to_highway_v0(run_cli, tmp_path):
@@ -100,12 +120,29 @@ def test_the_training_table_sets_two_workers_beside_the_env_alone_in_two_process
             "env_frames_per_s": 1000.0,
             "env_frames_per_s_at_once": [990.0, 1010.0],
             "cells": {"1 worker": 100.0, "2 workers": 150.0},
+            "update_share": {"1 worker": 0.5, "2 workers": 0.7},
         }
     }
     print_table(cfg, rows, {})
     header, _, line = capsys.readouterr().out.strip().splitlines()
-    assert header.endswith("| 2 workers ÷ 1 worker | env in 2 processes ÷ 1 |")
-    assert line == "| dqn | ring | 1000 | 100 | 150 | 0.10 | 0.15 | 1.50x | 2.00x |"
+    assert header.endswith("| 2 workers ÷ 1 worker | env in 2 processes ÷ env | most by 1 worker's update share |")
+    # half the time updating: 2 workers halve only the other half, at most 1 / (0.5 + 0.25) = 1.33x
+    assert line == "| dqn | ring | 1000 | 100 | 150 | 0.10 | 0.15 | 1.50x | 2.00x | 1.33x |"
+
+
+def test_the_envs_rate_is_never_below_what_each_of_several_processes_stepped_at_once():
+    from experiments.bench_train import env_rate_taken
+
+    assert env_rate_taken(1000.0, [900.0, 950.0]) == 1000.0  # two processes, each a little slower: as timed
+    assert env_rate_taken(600.0, [1000.0, 1100.0]) == 1050.0  # the one process was timed in a slow moment
+
+
+def test_the_workers_bound_splits_only_the_collection_among_them():
+    from experiments.bench_train import CellTiming
+
+    assert CellTiming(100.0, 0.0).bound_with(2) == 2.0  # no update: the collection alone, twice as fast
+    assert CellTiming(100.0, 1.0).bound_with(4) == 1.0  # all update: more workers give nothing
+    assert CellTiming(100.0, 0.2).bound_with(4, timed_workers=2) == pytest.approx(1 / (0.2 + 0.8 / 2))
 
 
 def test_highway_sweep_times_both_backends_and_highway_v0(run_cli, tmp_path):
