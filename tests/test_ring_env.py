@@ -330,6 +330,28 @@ def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():
         continuous.close()
 
 
+def test_min_speed_offset_moves_the_low_end_of_both_offset_actions():
+    kwargs = {"observe_speed_average_s": 10.0, "warmup_s": 30.0, "horizon_s": 60.0, "max_speed_offset": 1.5}
+    discrete = RingEnv(action="discrete_speed_offset", discrete_levels=5, min_speed_offset=0.5, **kwargs)
+    continuous = RingEnv(action="speed_offset", min_speed_offset=0.5, **kwargs)
+    try:
+        assert continuous.action_space == gym.spaces.Box(0.5, 1.5, (1,), np.float32)
+        levels = [0.5, 0.75, 1.0, 1.25, 1.5]
+        assert np.array_equal(discrete.reset(seed=4)[0], continuous.reset(seed=4)[0])
+        for index in [0, 4, 2, 1, 3] * 20:
+            a, b = discrete.step(index), continuous.step(np.array([levels[index]], np.float32))
+            assert np.array_equal(a[0], b[0]) and a[1] == b[1]
+        with pytest.raises(ValueError, match=r"action: speed offset must be one number in \[0.5, 1.5\] m/s"):
+            continuous.step(np.array([0.0], np.float32))
+        with pytest.raises(ValueError, match=r"\(speed offsets \+0.5\.\.\+1.5 m/s\)"):
+            discrete.step(5)
+    finally:
+        discrete.close()
+        continuous.close()
+    with pytest.raises(ConfigError, match="min_speed_offset: must be below max_speed_offset=1.0 m/s"):
+        RingEnv(action="speed_offset", observe_speed_average_s=10.0, min_speed_offset=1.0)
+
+
 def test_observe_speed_average_remembers_the_avs_own_past_speeds():
     env = RingEnv(observe_speed_average_s=10.0, warmup_s=30.0, horizon_s=40.0)
     try:

@@ -38,7 +38,7 @@ from experiments.tasks.ring_residual import ResidualRingEnv
 from experiments.tasks.untrained import untrained_controller
 from marl import caps
 from sumo_nets.ring import RingConfig, RingEnv, RingVectorEnv, validate
-from sumo_nets.ring.config import DISCRETE_ACTION_KINDS
+from sumo_nets.ring.config import DISCRETE_ACTION_KINDS, speed_offset_range
 
 
 @dataclass
@@ -92,7 +92,7 @@ class ConstantOffsetSchema:
     ``env.action=speed_offset``)."""
 
     name: str = "constant_offset"
-    offset: float = 0.0  # m/s, within [-env.max_speed_offset, env.max_speed_offset]
+    offset: float = 0.0  # m/s, within [env.min_speed_offset, env.max_speed_offset] (min: -max unless set)
 
 
 @dataclass
@@ -152,11 +152,11 @@ def constant_offset_check(controller: Any, env: RingConfig, key: str) -> None:
             "env.action",
             f"controller=constant_offset commands speed offsets: needs env.action=speed_offset (got {env.action})",
         )
-    if abs(controller.offset) > env.max_speed_offset:
+    low, high = speed_offset_range(env)
+    if not low <= controller.offset <= high:
         raise ConfigError(
             f"{key}.offset",
-            f"must be in [-env.max_speed_offset, env.max_speed_offset] = [-{env.max_speed_offset}, "
-            f"{env.max_speed_offset}] m/s (got {controller.offset})",
+            f"must be in [env.min_speed_offset, env.max_speed_offset] = [{low}, {high}] m/s (got {controller.offset})",
         )
 
 
@@ -283,7 +283,10 @@ class RingTask(Task):
             "residual",
             "residual_gain",
         )
-        return {k: getattr(cfg, k) for k in keys}
+        details = {k: getattr(cfg, k) for k in keys}
+        if cfg.min_speed_offset is not None:  # only where set: checkpoints from before the key still load
+            details["min_speed_offset"] = cfg.min_speed_offset
+        return details
 
     # -- scoring ------------------------------------------------------------------------------
 

@@ -35,7 +35,7 @@ class RingConfig:
     # SUMO step with (command - speed) / speed_tracking_s, bounded by max_accel (then the fail-safe);
     # speed_offset: the same tracking of the command "the AV's own average speed (over
     # observe_speed_average_s, which must be > 0) + the action", the action in
-    # [-max_speed_offset, max_speed_offset]: the structure of PI with saturation's target;
+    # [min_speed_offset, max_speed_offset]: the structure of PI with saturation's target;
     # discrete_speed_offset: speed_offset with one of discrete_levels offsets, evenly spaced in
     # that range (for the value-based learners); catch_up_gain: the command "average speed + g *
     # clip((gap - catch_up_gap_lower) / (catch_up_gap_upper - catch_up_gap_lower), 0, 1)" with the
@@ -44,11 +44,14 @@ class RingConfig:
     action: str = "continuous"
     max_speed_command: float = 15.0  # m/s, action=speed only
     max_speed_offset: float = 1.0  # m/s, action=speed_offset and discrete_speed_offset only
+    # m/s, the range's other end (None: -max_speed_offset). Above 0, every offset asks the AV to
+    # go faster than its own average, and no action brakes the ring down
+    min_speed_offset: float | None = None
     max_catch_up_gain: float = 1.5  # m/s, action=catch_up_gain only
     catch_up_gap_lower: float = 7.0  # m, action=catch_up_gain: no catch-up below this gap (PI's s_lower)
     catch_up_gap_upper: float = 30.0  # m, the whole gain from this gap on (PI's s_upper)
     speed_tracking_s: float = 1.0  # s, action=speed only
-    # evenly spaced in [-max_accel, max_accel] (discrete_speed_offset: in [-max_speed_offset, max_speed_offset]);
+    # evenly spaced in [-max_accel, max_accel] (discrete_speed_offset: in [min_speed_offset, max_speed_offset]);
     # 2 is the seed's {-max_accel, +max_accel}
     discrete_levels: int = 2
     max_accel: float = 1.0  # m/s^2, bound of the AV action
@@ -91,6 +94,12 @@ ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset", "discrete_spe
 DISCRETE_ACTION_KINDS = ("discrete", "discrete_speed_offset")
 SPEED_OFFSET_KINDS = ("speed_offset", "discrete_speed_offset", "catch_up_gain")  # on the AV's average speed
 FAILSAFES = ("time_headway", "seed", "off")
+
+
+def speed_offset_range(cfg: RingConfig) -> tuple[float, float]:
+    """The lowest and highest speed offset, m/s (action=speed_offset and discrete_speed_offset)."""
+    low = -cfg.max_speed_offset if cfg.min_speed_offset is None else cfg.min_speed_offset
+    return low, cfg.max_speed_offset
 
 
 def _positive(key: str, value: float) -> None:
@@ -138,6 +147,12 @@ def validate(cfg: RingConfig) -> None:
     for key in ("max_speed_command", "max_speed_offset", "max_catch_up_gain", "speed_tracking_s"):
         if not getattr(cfg, key) > 0:
             raise ConfigError(key, f"must be > 0 (got {getattr(cfg, key)})")
+    if cfg.min_speed_offset is not None and not cfg.min_speed_offset < cfg.max_speed_offset:
+        raise ConfigError(
+            "min_speed_offset",
+            f"must be below max_speed_offset={cfg.max_speed_offset} m/s, or null for -max_speed_offset "
+            f"(got {cfg.min_speed_offset})",
+        )
     if not cfg.catch_up_gap_lower >= 0:
         raise ConfigError("catch_up_gap_lower", f"must be >= 0 m (got {cfg.catch_up_gap_lower})")
     if not cfg.catch_up_gap_upper > cfg.catch_up_gap_lower:

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from sumo_nets.ring.config import DISCRETE_ACTION_KINDS, SPEED_OFFSET_KINDS, RingConfig
+from sumo_nets.ring.config import DISCRETE_ACTION_KINDS, SPEED_OFFSET_KINDS, RingConfig, speed_offset_range
 from sumo_nets.ring.simulation import RingSimulation, RingState
 
 
@@ -121,13 +121,12 @@ class RingTask:
         self.catch_up_action = cfg.action == "catch_up_gain"
         if cfg.action in DISCRETE_ACTION_KINDS:
             self.action_space: spaces.Space = spaces.Discrete(cfg.discrete_levels)
-            top = cfg.max_accel if cfg.action == "discrete" else cfg.max_speed_offset
-            self.action_levels = np.linspace(-top, top, cfg.discrete_levels)
+            low, top = (-cfg.max_accel, cfg.max_accel) if cfg.action == "discrete" else speed_offset_range(cfg)
+            self.action_levels = np.linspace(low, top, cfg.discrete_levels)
         elif cfg.action == "speed":
             self.action_space = spaces.Box(0.0, cfg.max_speed_command, shape=(1,), dtype=np.float32)
         elif cfg.action == "speed_offset":
-            top = cfg.max_speed_offset
-            self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
+            self.action_space = spaces.Box(*speed_offset_range(cfg), shape=(1,), dtype=np.float32)
         elif cfg.action == "catch_up_gain":
             self.action_space = spaces.Box(0.0, cfg.max_catch_up_gain, shape=(1,), dtype=np.float32)
         else:
@@ -209,9 +208,9 @@ class RingTask:
             index = np.asarray(action).reshape(-1)
             levels = cfg.discrete_levels
             if index.size != 1 or index[0] not in range(levels):
-                top = self.action_levels[-1]
+                low, top = self.action_levels[0], self.action_levels[-1]
                 unit = "accelerations" if cfg.action == "discrete" else "speed offsets"
-                meaning = f"{unit} -{top}..+{top} {'m/s^2' if cfg.action == 'discrete' else 'm/s'}"
+                meaning = f"{unit} {low:+g}..{top:+g} {'m/s^2' if cfg.action == 'discrete' else 'm/s'}"
                 raise ValueError(f"action: must be an integer in [0, {levels - 1}] ({meaning}), got {action!r}")
             return float(self.action_levels[int(index[0])])
         if cfg.action == "speed":
@@ -219,7 +218,7 @@ class RingTask:
             return one_number_in(action, 0.0, cfg.max_speed_command, what)
         if cfg.action == "speed_offset":
             what = "speed offset must be one number in [{low}, {high}] m/s (added to the AV's average speed)"
-            return one_number_in(action, -cfg.max_speed_offset, cfg.max_speed_offset, what)
+            return one_number_in(action, *speed_offset_range(cfg), what)
         if cfg.action == "catch_up_gain":
             what = "catch-up gain must be one number in [0, {high}] m/s"
             return one_number_in(action, 0.0, cfg.max_catch_up_gain, what)

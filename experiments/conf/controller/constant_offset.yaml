@@ -4,4 +4,4 @@ defaults:
   - constant_offset_schema
   - _self_
 
-offset: 0.0   # m/s, within [-env.max_speed_offset, env.max_speed_offset]
+offset: 0.0   # m/s, within [env.min_speed_offset, env.max_speed_offset] (min: -max unless set)
