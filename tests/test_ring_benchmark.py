@@ -5,11 +5,13 @@ import subprocess
 
 import numpy as np
 import pytest
+from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 
 from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
 from experiments import benchmark, cli, configs, schema
 from experiments.table import STUDIES
+from experiments.tasks.ring_describe import training_text
 from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
 from sumo_nets.ring import RingEnv
 
@@ -202,7 +204,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     text = (tmp_path / "results.md").read_text()
     for line in (
         "| FS | 2 evaluation seeds |",
-        "| PPO untrained, init 1 |",
+        "| PPO untrained, init 1 (an acceleration in [-1, 1] m/s^2) |",
         "| 3 AVs constant [accel +",
         "| 3 AVs offset [offset +0.",
         "| catch-up gain [gain +",
@@ -244,9 +246,50 @@ def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of
     assert list(saved.env.eval_lengths) == [230.0, 260.0] and list(saved.eval_seeds) == [1000]
     curve = json.loads((run / "curve.json").read_text())
     assert curve and all(point["length"] == pytest.approx(245.0) for point in curve)  # the mean of both lengths
+    assert (
+        "| PPO, last.pt (400 decisions every 0.1 s, an acceleration in [-1, 1] m/s^2) |"
+        in (tmp_path / "results.md").read_text()
+    )
     again = benchmark(400)
     assert again.returncode == 0 and "p seed 0: reusing" in again.stdout + again.stderr
     other = benchmark(600)
     assert other.returncode == 2
     assert other.stderr.startswith("error: study.rows.p: ") and "frames: 400 -> 600" in other.stderr
     assert len(other.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("overrides", "text"),
+    [
+        (["algo=ppo", "env=ring"], "120k decisions every 0.1 s, an acceleration in [-1, 1] m/s^2"),
+        (
+            [
+                "algo=vdn",
+                "env=ring_multi",
+                "env.action=discrete_speed_offset",
+                "env.discrete_levels=5",
+                "env.observe_speed_average_s=10",
+                "env.min_speed_offset=0.5",
+                "env.max_speed_offset=1.5",
+                "env.action_repeat=5",
+            ],
+            "120k team decisions every 0.5 s, 5 speed offsets +0.5..+1.5 m/s on the AV's 10 s mean speed",
+        ),
+        (
+            [
+                "algo=ppo",
+                "env=ring",
+                "env.action=catch_up_gain",
+                "env.observe_speed_average_s=10",
+                "env.max_catch_up_gain=4",
+            ],
+            "120k decisions every 0.1 s, a catch-up gain in [0, 4] m/s on the AV's 10 s mean speed",
+        ),
+    ],
+)
+def test_a_learned_rows_budget_and_action_set_are_read_from_its_composed_env(overrides, text):
+    # A user's override of the action set reaches the table, not the hand-written note.
+    schema.register(*configs.schemas())
+    with initialize_config_module("experiments.conf", version_base="1.3"):
+        _, env = configs.env_config(compose("train", overrides=overrides).env)
+    assert training_text(env, 120_000) == text

@@ -52,6 +52,7 @@ from experiments.plots import plt
 from experiments.schema import ProtocolSchema, typed
 from experiments.stats import fmt_mean, mean_ci
 from experiments.tasks.ring import RingTask, env_idm_params
+from experiments.tasks.ring_describe import action_text, training_text
 from experiments.tasks.ring_protocol import av_time_headways
 from marl import LEARNERS
 
@@ -66,7 +67,7 @@ class BenchmarkRowSchema:
     env_overrides: list[str] = field(default_factory=list)  # controller and constant rows: env.* of their env
     init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
     frames: int = 0  # learner rows: training frames per seed
-    note: str = ""  # what differs from the literature or the seed, printed in the row
+    note: str = ""  # what differs from the seed, printed in the row after the composed action set (and budget)
 
 
 @dataclass
@@ -364,7 +365,15 @@ class Benchmark:
             "untrained": self.untrained_row,
             "learner": self.learner_row,
         }[row.kind]
-        return {"label": row.label, "kind": row.kind, "env": row.env, "note": row.note, **make(key, row)}
+        return {"label": row.label, "kind": row.kind, "env": row.env, "note": self.note(row), **make(key, row)}
+
+    def note(self, row: Any) -> str:
+        """The row's note, led for a network's rows by its action set (learners: and budget) as composed."""
+        if row.kind not in ("untrained", "learner"):
+            return row.note
+        _, env = self.env_at(row, self.cfg.lengths[0])
+        composed = training_text(env, row.frames) if row.kind == "learner" else action_text(env)
+        return f"{composed}; {row.note}" if row.note else composed
 
 
 def summary(runs: list[dict]) -> str:

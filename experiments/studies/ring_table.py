@@ -38,6 +38,7 @@ from experiments.plots import plt
 from experiments.schema import ProtocolSchema, typed
 from experiments.stats import mean_ci
 from experiments.tasks.ring import RingTask
+from experiments.tasks.ring_describe import training_text
 from experiments.tasks.ring_protocol import mean_metrics
 from marl import LEARNERS
 
@@ -191,6 +192,14 @@ class Table:
             )
         return runs
 
+    def note(self, row: Any) -> str:
+        """A learner's budget and action set as composed, then the row's note."""
+        if row.kind != "learner":
+            return row.note
+        _, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
+        composed = training_text(env_cfg, row.frames)
+        return f"{composed}; {row.note}" if row.note else composed
+
     def row(self, name: str, row: Any) -> dict[str, Any]:
         if row.kind == "learner":
             runs, over = self.learner(name, row), "training seeds"
@@ -198,7 +207,7 @@ class Table:
             runs, over = self.controller(name, row), "evaluation seeds"
             if row.kind == "equilibrium":
                 runs = [{"saturated_velocity": r["equilibrium_speed"], "speed_std": 0.0, "collisions": 0} for r in runs]
-        label = f"{row.label} ({row.note})" if row.note else row.label
+        label = f"{row.label} ({self.note(row)})" if row.note or row.kind == "learner" else row.label
         return {"row": name, "label": label, "env": row.env, **summarise(runs)} | {
             "collisions": int(sum(r.get("collisions", 0) for r in runs)),
             "seeds": len(runs),

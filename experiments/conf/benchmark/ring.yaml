@@ -20,6 +20,8 @@ protocol:
   control_s: 300.0
   window_s: 100.0
 rows:
+  # A network's row (untrained, learner) prints its action set as composed, a learner's its budget
+  # (frames, the decision period) too; note: what else differs from the seed.
   # one AV (env=ring)
   idm:
     label: IDM only
@@ -57,7 +59,7 @@ rows:
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
                 "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "120k decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135 (seed: (512, 512, 512), 1e-6), the mean gap observed, 8 rings per worker"
+    note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135 (seed: (512, 512, 512), 1e-6), the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
@@ -112,7 +114,7 @@ rows:
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
                 "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "120k team decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
+    note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   independent_ppo_3:
     label: 3 AVs, independent PPO
     kind: learner
@@ -123,7 +125,7 @@ rows:
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
                 "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "120k team decisions every 0.5 s (seed: 1M steps of 0.1 s), MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
+    note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   vdn_3:
     label: 3 AVs, VDN
     kind: learner
@@ -134,7 +136,7 @@ rows:
                 "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
                 "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
                 "algo.reward_center=true", "eval_every=10000"]
-    note: "60k team decisions every 0.5 s (seed: 1M steps of 0.1 s), GRU 64, TD(lambda), reward centering; 5 speed offsets -1..+1 m/s on the AV's 10 s mean speed (seed: 2 accelerations)"
+    note: "seed: 1M steps of 0.1 s, 2 accelerations; GRU 64, TD(lambda), reward centering"
   qmix_3:
     label: 3 AVs, QMIX
     kind: learner
@@ -145,4 +147,4 @@ rows:
                 "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
                 "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
                 "algo.reward_center=true", "eval_every=10000"]
-    note: "60k team decisions every 0.5 s (seed: 1M steps of 0.1 s), GRU 64, TD(lambda), reward centering; 5 speed offsets -1..+1 m/s on the AV's 10 s mean speed (seed: 2 accelerations)"
+    note: "seed: 1M steps of 0.1 s, 2 accelerations; GRU 64, TD(lambda), reward centering"

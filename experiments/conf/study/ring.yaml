@@ -93,14 +93,14 @@ rows:
     frames: 360000
     overrides: []
     seed_value: 5.2
-    note: "360k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
+    note: "seed: 1M frames; MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
   shared_ppo:
     label: PPO, distributed (shared policy)
     name: shared_ppo
     env: ring_multi
     frames: 180000
     overrides: []
-    note: "180k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
+    note: "seed: 1M frames; MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
     seed_value: 5.1
   independent_ppo:
     label: PPO, fully independent
@@ -108,7 +108,7 @@ rows:
     env: ring_multi
     frames: 180000
     overrides: []
-    note: "180k frames (seed: 1M); MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
+    note: "seed: 1M frames; MLP (64, 64), lr 1e-4 (seed: (512, 512, 512), 1e-6)"
     seed_value: 2.4
   vdn:
     label: VDN
@@ -116,7 +116,7 @@ rows:
     env: ring_multi
     frames: 120000
     overrides: []
-    note: "120k frames (seed: 1M); GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6); 3 accelerations (seed: 2)"
+    note: "seed: 1M frames, 2 accelerations; GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6)"
     seed_value: 5.8
   qmix:
     label: QMIX
@@ -124,4 +124,4 @@ rows:
     env: ring_multi
     frames: 120000
     overrides: []
-    note: "120k frames (seed: 1M); GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6); 3 accelerations (seed: 2)"
+    note: "seed: 1M frames, 2 accelerations; GRU 64, lr 5e-4 (seed: LSTM 32, 1e-6)"
