@@ -55,7 +55,9 @@ def test_a_small_table_writes_results_plots_and_runs(run_cli, tmp_path):
     equilibrium = float(rows[0]["saturated_velocity_mean"])
     assert equilibrium == pytest.approx(4.816, abs=1e-3)  # the analytic equilibrium at 260 m
     text = (tmp_path / "results.md").read_text()
-    assert "| VDN (120k frames (seed: 1M)" in text and "| constant +0.05 m/s^2 | ring |" in text
+    # the row's budget as trained (the override), not the shipped row's 120k
+    assert "| VDN (300 team decisions every 0.1 s, 3 accelerations -1..+1 m/s^2; seed: 1M frames" in text
+    assert "| constant +0.05 m/s^2 | ring |" in text
     assert (tmp_path / "saturated_velocity.png").stat().st_size > 5_000
     for row in KEEP:
         assert (tmp_path / "rows" / row / "space_time.png").exists()
