@@ -170,11 +170,14 @@ class Table:
             )
         return folder
 
-    def learner(self, name: str, row: Any) -> list[dict[str, Any]]:
+    def learner_env(self, row: Any) -> tuple[Any, Any]:
+        """The task and env config a learner row trains and is scored on, as composed from its overrides."""
+        return configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
+
+    def learner(self, name: str, row: Any, task: Any, env_cfg: Any) -> list[dict[str, Any]]:
         runs = []
         folder = self.train(name, row)
         other = next(c for c in CHECKPOINTS if c != self.cfg.checkpoint)
-        task, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
         for k, seed in enumerate(self.cfg.train_seeds):
             scored = {}
             for which in (self.cfg.checkpoint, other):
@@ -192,22 +195,23 @@ class Table:
             )
         return runs
 
-    def note(self, row: Any) -> str:
+    @staticmethod
+    def learner_note(row: Any, env_cfg: Any) -> str:
         """A learner's budget and action set as composed, then the row's note."""
-        if row.kind != "learner":
-            return row.note
-        _, env_cfg = configs.env_config(compose("train", overrides=train_overrides(row, self.cfg)).env)
         composed = training_text(env_cfg, row.frames)
         return f"{composed}; {row.note}" if row.note else composed
 
     def row(self, name: str, row: Any) -> dict[str, Any]:
+        note = row.note
         if row.kind == "learner":
-            runs, over = self.learner(name, row), "training seeds"
+            task, env_cfg = self.learner_env(row)
+            runs, over = self.learner(name, row, task, env_cfg), "training seeds"
+            note = self.learner_note(row, env_cfg)
         else:
             runs, over = self.controller(name, row), "evaluation seeds"
             if row.kind == "equilibrium":
                 runs = [{"saturated_velocity": r["equilibrium_speed"], "speed_std": 0.0, "collisions": 0} for r in runs]
-        label = f"{row.label} ({self.note(row)})" if row.note or row.kind == "learner" else row.label
+        label = f"{row.label} ({note})" if note else row.label
         return {"row": name, "label": label, "env": row.env, **summarise(runs)} | {
             "collisions": int(sum(r.get("collisions", 0) for r in runs)),
             "seeds": len(runs),

@@ -17,6 +17,9 @@ def _levels(count: int, noun: str, low: float, high: float, unit: str) -> str:
 
 def action_text(env: Any) -> str:
     """What one AV's action is, e.g. "5 speed offsets -1..+1 m/s on the AV's 10 s mean speed"."""
+    residual = getattr(env, "residual", "none")  # only the task's schema has it, not RingConfig
+    if residual != "none":
+        return f"a residual of up to +-{env.residual_gain:g} m/s^2 on {residual}'s acceleration"
     mean = f"the AV's {env.observe_speed_average_s:g} s mean speed"
     if env.action == "continuous":
         text = f"an acceleration in [{-env.max_accel:g}, {env.max_accel:g}] m/s^2"
@@ -32,9 +35,6 @@ def action_text(env: Any) -> str:
         text = _levels(env.discrete_levels, "speed offsets", low, high, f"m/s on {mean}")
     else:  # catch_up_gain
         text = f"a catch-up gain in [0, {env.max_catch_up_gain:g}] m/s on {mean}"
-    residual = getattr(env, "residual", "none")  # only the task's schema has it, not RingConfig
-    if residual != "none":
-        return f"a residual of up to +-{env.residual_gain:g} m/s^2 on {residual}'s acceleration"
     return text
 
 
