@@ -48,3 +48,20 @@ def test_profile_of_a_value_decomposition_update_times_the_step_and_the_bare_gru
     assert "qmix: " in result.stdout and "ms per gradient step (32 sequences of 10 frames, 3 agents" in result.stdout
     for rows in (96, 192, 384):
         assert f"bare GRU, {rows} sequences: " in result.stdout
+
+
+def headroom_rows(*args: str) -> dict[str, list[float]]:
+    result = run("ring_headroom.py", *args, "--lengths", "260", "--seeds", "1000")
+    assert result.returncode == 0, result.stderr
+    rows = [line.strip("|").split("|") for line in result.stdout.splitlines()[2:]]
+    return {cells[0].strip(): [float(c.replace(",", "")) for c in cells[1:3]] for cells in rows}
+
+
+def test_ring_headroom_drives_the_catch_up_gain_by_its_action_and_by_its_emulation_alike():
+    by_action = headroom_rows("gain", "--rule", "10:0.75")
+    emulated = headroom_rows("start", "--rule", "0:0")
+    bound = by_action["uniform flow throughout (a bound)"][0]
+    assert bound == emulated["uniform flow throughout (a bound)"][0]
+    # the emulation reads the gap one SUMO step late; the two drive nearly the same ring
+    assert abs(by_action["10:0.75"][0] - emulated["0:0"][0]) < 0.005 * by_action["10:0.75"][0]
+    assert 0.8 * bound < by_action["10:0.75"][0] < bound

@@ -9,8 +9,8 @@ selection_seeds: [1000, 1001]
 train_seeds: [0, 1, 2]
 failsafe: time_headway
 constant_accels: [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
-constant_offsets: [0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0]  # m/s, constant rows on env.action=speed_offset;
-                                                          # that row raises env.max_speed_offset to 3 for it
+constant_offsets: [0.0, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 1.0, 1.5, 2.0, 3.0]  # m/s, constant rows on env.action=speed_offset;
+                                                          # those rows raise env.max_speed_offset to 3 for it
 constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0]  # m/s, constant rows on env.action=catch_up_gain (PI's v_catch: 1);
                                                           # those rows raise env.max_catch_up_gain to 4 for it
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
@@ -42,6 +42,10 @@ rows:
     label: best constant catch-up gain (10 s mean speed + g x PI's catch-up share)
     kind: constant
     env_overrides: ["env.action=catch_up_gain", "env.observe_speed_average_s=10", "env.max_catch_up_gain=4"]   # PI's target, its v_catch the action
+  constant_offset:
+    label: best constant speed offset (10 s mean speed + c)
+    kind: constant
+    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.max_speed_offset=3"]   # the offset PPO row's action
   random:
     label: random acceleration, uniform in [-1, 1] m/s^2
     name: random_accel
@@ -60,6 +64,24 @@ rows:
                 "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
     note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135 (seed: (512, 512, 512), 1e-6), the mean gap observed, 8 rings per worker"
+  untrained_ppo_offset:
+    label: PPO on speed offsets, untrained
+    kind: untrained
+    name: ppo
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
+                "env.action_repeat=5", "algo.init_policy_scale=0.01", "algo.init_action=0.5"]   # the offset PPO row's network
+    note: "output layer scaled by 0.01, its bias set to the offset +0.5"
+  ppo_offset:
+    label: PPO on speed offsets
+    kind: learner
+    name: ppo
+    frames: 240000  # decisions, one every 0.5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=5",
+                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-1.0",
+                "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=0.5", "eval_every=48000",
+                "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "seed: 1M steps of 0.1 s, 75 s warm-up; MLP (64, 64), lr 3e-4, sigma 0.37, started at the offset +0.5, the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
