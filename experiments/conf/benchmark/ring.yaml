@@ -75,7 +75,7 @@ rows:
     label: PPO on speed offsets
     kind: learner
     name: ppo
-    frames: 240000  # decisions, one every 0.5 s
+    frames: 480000  # decisions, one every 0.5 s (2.4M SUMO steps; about 22 min on one core)
     overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
                 "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=5",
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-1.0",
