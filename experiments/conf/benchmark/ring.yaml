@@ -75,13 +75,13 @@ rows:
     label: PPO on speed offsets
     kind: learner
     name: ppo
-    frames: 480000  # decisions, one every 0.5 s (2.4M SUMO steps; about 22 min on one core)
+    frames: 480000  # decisions, one every 0.5 s (2.4M controlled SUMO steps, as many again warming up; the 3 seeds side by side on 2 cores: 1,950 s)
     overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
                 "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=5",
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-1.0",
                 "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=0.5", "eval_every=48000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "seed: 1M steps of 0.1 s, 75 s warm-up; MLP (64, 64), lr 3e-4, sigma 0.37, started at the offset +0.5, the mean gap observed, 8 rings per worker"
+    note: "trained after 300 s of IDM (seed: 75 s); seed: 1M steps of 0.1 s; MLP (64, 64), lr 3e-4, sigma 0.37, started at the offset +0.5, the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
