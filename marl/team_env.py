@@ -97,7 +97,9 @@ class TeamVectorEnv(EnvBase):
 
     def _output(self, obs: np.ndarray, outcome: tuple[np.ndarray, np.ndarray, np.ndarray] | None) -> TensorDictBase:
         envs, agents = self.batch_size[0], self.envs.num_agents
-        group: dict[str, torch.Tensor] = {"observation": torch.as_tensor(obs, dtype=torch.float32)}
+        # a source with one agent per team may leave the agent dimension out, as RingVectorEnv does
+        observation = torch.as_tensor(obs, dtype=torch.float32).reshape(envs, agents, -1)
+        group: dict[str, torch.Tensor] = {"observation": observation}
         if outcome is None:
             flags = {flag: torch.zeros(envs, 1, dtype=torch.bool) for flag in ("done", "terminated", "truncated")}
         else:

@@ -131,12 +131,14 @@ def test_with_several_avs_each_ring_is_a_team_that_follows_a_lone_ring_parallel_
         np.testing.assert_array_equal(np.array(rewards)[:, ring], np.array(lone_rewards))
 
 
-def test_the_team_envs_are_one_torchrl_env_laid_out_as_pettingzoo_envs_are():
-    env_cfg = RingEnvSchema(name="ring_multi", num_avs=2, action="discrete", warmup_s=1.0, horizon_s=3.0)
+# one AV: RingVectorEnv leaves the agent dimension out of its observations, the team env puts it back
+@pytest.mark.parametrize(("avs", "action"), [(2, "discrete"), (1, "discrete"), (1, "continuous")])
+def test_the_team_envs_are_one_torchrl_env_laid_out_as_pettingzoo_envs_are(avs, action):
+    env_cfg = RingEnvSchema(name="ring_multi", num_avs=avs, action=action, warmup_s=1.0, horizon_s=3.0)
     source = tasks.env_source(env_cfg)
     env = source.make_vector(3)
     try:
-        assert isinstance(env, TeamVectorEnv) and env.group_map == {GROUP: ["av_0", "av_1"]}
+        assert isinstance(env, TeamVectorEnv) and env.group_map == {GROUP: [f"av_{k}" for k in range(avs)]}
         check_env_specs(env)
         single = source.make()
         try:
