@@ -65,3 +65,14 @@ def test_ring_headroom_drives_the_catch_up_gain_by_its_action_and_by_its_emulati
     # the emulation reads the gap one SUMO step late; the two drive nearly the same ring
     assert abs(by_action["10:0.75"][0] - emulated["0:0"][0]) < 0.005 * by_action["10:0.75"][0]
     assert 0.8 * bound < by_action["10:0.75"][0] < bound
+
+
+def test_ring_headroom_holds_a_decision_for_its_action_repeat_and_sums_the_return_over_sumo_steps():
+    every_step = headroom_rows("offset", "--rule", "0:0.75", "--rule", "0.4:0")
+    held = headroom_rows("offset", "--rule", "0:0.75", "--rule", "0.4:0", "--action-repeat", "50")
+    # a constant offset is the same policy held or not; the catch-up rule reads its gap 5 s late
+    assert held["0.4:0"][0] == every_step["0.4:0"][0]
+    assert held["0:0.75"][0] != every_step["0:0.75"][0]
+    assert abs(held["0:0.75"][0] - every_step["0:0.75"][0]) < 0.02 * every_step["0:0.75"][0]
+    refused = run("ring_headroom.py", "offset", "--rule", "0:1", "--action-repeat", "0")
+    assert refused.returncode == 2 and "--action-repeat: at least 1 SUMO step, got 0" in refused.stderr
