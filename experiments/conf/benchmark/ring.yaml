@@ -85,7 +85,7 @@ rows:
                 "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120", "algo.init_log_std=-1.0",
                 "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=0.5", "eval_every=9600",
                 "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "48k decisions every 5 s, trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4, sigma 0.37, gamma 0.95, started at the offset +0.5, the mean gap observed, 8 rings per worker"
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4, sigma 0.37, gamma 0.95, started at the offset +0.5, the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
