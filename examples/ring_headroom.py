@@ -15,7 +15,7 @@ on the selection seeds 1000 and 1001 by default, and prints the mean control-pha
   + OFFSET + GAIN x its catch-up share (with 3 AVs, the ``constant_offset_3`` row is 1:0).
 
 ``--action-repeat N`` holds each decision for N SUMO steps, as ``env.action_repeat`` does for the
-learners (the benchmark's PPO rows decide every 5 steps, 0.5 s); the return stays the sum over
+learners (the benchmark's PPO rows decide every 5 steps, 0.5 s; ppo_offset every 50, 5 s); the return stays the sum over
 SUMO steps.
 
 ``start`` and ``offset`` drive ``env.action=speed_offset`` and compute the catch-up share from the
