@@ -130,6 +130,52 @@ rows:
     env: ring_multi
     overrides: ["env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
                 "env.action_repeat=5", "env.observe_density=true"]   # the VDN row's network
+  untrained_shared_ppo_offset_3:
+    label: 3 AVs, shared PPO on speed offsets, untrained
+    kind: untrained
+    name: shared_ppo
+    env: ring_multi
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
+                "env.max_speed_offset=2", "env.action_repeat=50", "algo.init_policy_scale=0.01",
+                "algo.init_action=1.0"]   # the offset shared PPO row's network
+    note: "output layer scaled by 0.01, its bias set to the offset +1 (the 3-AV best constant)"
+  shared_ppo_offset_3:
+    label: 3 AVs, shared PPO on speed offsets
+    kind: learner
+    name: shared_ppo
+    env: ring_multi
+    # team decisions, one every 5 s, as ppo_offset decides (86k agent decisions). With sigma 0.37 and
+    # each agent's own critic, the curves fell below the constant (docs/results/ring.md)
+    frames: 28800
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.observe_density=true", "env.max_speed_offset=2",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120",
+                "algo.init_log_std=-2.0", "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=1.0",
+                "algo.centralised_critic=true", "algo.critic_state=true", "algo.anneal_lr=true",
+                "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, a critic on every agent's observation and the ring's state, offsets in [-2, 2] m/s started at +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
+  untrained_independent_ppo_offset_3:
+    label: 3 AVs, independent PPO on speed offsets, untrained
+    kind: untrained
+    name: independent_ppo
+    env: ring_multi
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
+                "env.max_speed_offset=2", "env.action_repeat=50", "algo.init_policy_scale=0.01",
+                "algo.init_action=1.0"]   # the offset independent PPO row's networks
+    note: "output layers scaled by 0.01, their bias set to the offset +1 (the 3-AV best constant)"
+  independent_ppo_offset_3:
+    label: 3 AVs, independent PPO on speed offsets
+    kind: learner
+    name: independent_ppo
+    env: ring_multi
+    frames: 28800  # team decisions, one every 5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.observe_density=true", "env.max_speed_offset=2",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120",
+                "algo.init_log_std=-2.0", "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=1.0",
+                "algo.critic_state=true", "algo.anneal_lr=true",
+                "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, offsets in [-2, 2] m/s started at +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
