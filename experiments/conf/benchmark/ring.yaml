@@ -153,7 +153,7 @@ rows:
                 "algo.init_log_std=-2.0", "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=1.0",
                 "algo.centralised_critic=true", "algo.critic_state=true", "algo.anneal_lr=true",
                 "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, a critic on every agent's observation and the ring's state, offsets in [-2, 2] m/s started at +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, a critic on every agent's observation and the ring's state, started at the offset +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
   untrained_independent_ppo_offset_3:
     label: 3 AVs, independent PPO on speed offsets, untrained
     kind: untrained
@@ -175,7 +175,7 @@ rows:
                 "algo.init_log_std=-2.0", "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=1.0",
                 "algo.critic_state=true", "algo.anneal_lr=true",
                 "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, offsets in [-2, 2] m/s started at +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, started at the offset +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
