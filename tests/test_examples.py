@@ -76,3 +76,56 @@ def test_ring_headroom_holds_a_decision_for_its_action_repeat_and_sums_the_retur
     assert abs(held["0:0.75"][0] - every_step["0:0.75"][0]) < 0.02 * every_step["0:0.75"][0]
     refused = run("ring_headroom.py", "offset", "--rule", "0:1", "--action-repeat", "0")
     assert refused.returncode == 2 and "--action-repeat: at least 1 SUMO step, got 0" in refused.stderr
+
+
+def tiny_ring_checkpoint(folder: Path, action: str) -> Path:
+    """One PPO update of 8 decisions on the ring: the network is still its initialisation."""
+    command = [
+        sys.executable,
+        "-m",
+        "experiments.train",
+        "algo=ppo",
+        "env=ring",
+        f"env.action={action}",
+        "env.observe_speed_average_s=10",
+        "env.observe_density=true",
+        "env.action_repeat=50",
+        "env.warmup_s=10",
+        "algo.frames_per_batch=8",
+        "algo.minibatch_size=8",
+        "algo.init_policy_scale=0.01",
+        "algo.init_action=0.5",
+        "collector.workers=1",
+        "collector.envs_per_worker=1",
+        "frames=8",
+        "eval_every=1000",
+        "final_eval_seeds=[0]",
+        "protocol.override_s=10",
+        "protocol.control_s=20",
+        "protocol.window_s=10",
+        "progress=false",
+        f"hydra.run.dir={folder}",
+    ]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    return folder / "checkpoints" / "last.pt"
+
+
+def test_ring_policy_map_prints_an_offset_checkpoints_actions_beside_the_catch_up_rule(tmp_path):
+    result = run("ring_policy_map.py", str(tiny_ring_checkpoint(tmp_path / "offset", "speed_offset")))
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    policy_rows = [line.rsplit(":", 1)[1].split() for line in lines[1:-1]]
+    assert len(policy_rows) == 6 and all(len(row) == 7 for row in policy_rows)
+    # algo.init_action=0.5 with the output layer scaled by 0.01: +0.5 m/s at every gap
+    assert all(abs(float(cell) - 0.5) < 0.02 for row in policy_rows for cell in row)
+    assert lines[-1].rsplit(":", 1)[1].split() == ["+0.00", "+0.00", "+0.00", "+0.10", "+0.26", "+0.42", "+0.75"]
+
+
+def test_ring_policy_map_refuses_a_checkpoint_on_accelerations_in_one_line(tmp_path):
+    result = run("ring_policy_map.py", str(tiny_ring_checkpoint(tmp_path / "accel", "continuous")))
+    assert result.returncode == 1
+    assert (
+        result.stderr.strip() == "error: checkpoint: needs a one-AV env=ring checkpoint on env.action=speed_offset "
+        f"({tmp_path / 'accel' / 'checkpoints' / 'last.pt'})"
+    )

@@ -75,17 +75,19 @@ rows:
     label: PPO on speed offsets
     kind: learner
     name: ppo
-    # decisions, one every 5 s (2.4M controlled SUMO steps, as many again warming up). With a decision
+    # decisions, one every 5 s (3.6M controlled SUMO steps, as many again warming up). With a decision
     # every 0.5 s (action_repeat 5, gamma 0.995, 480k decisions) the curves wandered around the constant
     # (docs/results/ring.md); the catch-up rule loses nothing held for 5 s, and each decision's effect
-    # on the return is ten times larger
-    frames: 48000
+    # on the return is ten times larger. 72k decisions with the lr annealed: at 48k and a constant lr
+    # the curves peaked at 28.8k-38.4k and ended below their peaks. Sigma 0.22: at 0.37 the policy kept
+    # an offset of +0.2 m/s at small gaps, where the catch-up rule has 0
+    frames: 72000
     overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
                 "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=50",
-                "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120", "algo.init_log_std=-1.0",
-                "algo.lr=3e-4", "algo.init_policy_scale=0.01", "algo.init_action=0.5", "eval_every=9600",
-                "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4, sigma 0.37, gamma 0.95, started at the offset +0.5, the mean gap observed, 8 rings per worker"
+                "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120", "algo.init_log_std=-1.5",
+                "algo.lr=3e-4", "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "algo.init_action=0.5",
+                "eval_every=9600", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.22, gamma 0.95, started at the offset +0.5, the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
