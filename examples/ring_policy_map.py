@@ -21,7 +21,8 @@ from experiments import configs, learned
 from experiments import tasks as registry
 from marl import LearnedPolicy
 from sumo_nets.ring.config import RingConfig
-from sumo_nets.ring.task import mean_gap
+from sumo_nets.ring.simulation import RingState
+from sumo_nets.ring.task import observe
 
 GAPS = (3.0, 5.0, 7.0, 10.0, 15.0, 20.0, 30.0)  # m
 LENGTHS = (220.0, 245.0, 270.0)  # m
@@ -44,9 +45,18 @@ def load(path: str) -> tuple[LearnedPolicy, RingConfig]:
 
 
 def observation(cfg: RingConfig, speed: float, gap: float, length: float) -> np.ndarray:
-    """The layout of ``sumo_nets.ring.task.observations`` for one AV, its leader at its speed."""
-    scale = cfg.obs_speed_scale
-    return np.array([[speed / scale, 0.0, gap / cfg.obs_gap_scale, mean_gap(length, cfg), speed / scale]], np.float32)
+    """The env's own observation (``sumo_nets.ring.task.observe``) of slot 0, its leader in slot 1 at its speed."""
+    two = np.array([speed, speed])
+    state = RingState(
+        time=0.0,
+        positions=np.zeros(2),
+        speeds=two,
+        gaps=np.array([gap, gap]),
+        accels=np.zeros(2),
+        collisions=0,
+        controlled=True,
+    )
+    return observe(state, [0], [1], cfg, [length], speed_averages=np.array([speed]))
 
 
 def catch_up_rule(cfg: RingConfig, gap: float) -> float:
