@@ -122,6 +122,10 @@ class PPOConfig:
     # moves it. None: the middle of the action range.
     init_action: float | None = None
     anneal_lr: bool = False
+    # Continuous actions: anneal the log std linearly from init_log_std to this over the training
+    # run, instead of learning it (on the ring the learned one barely moves: docs/results/ring.md).
+    # None: the std is learned.
+    final_log_std: float | None = None
 
     def validate(self, key: str = "algo") -> None:
         _positive(

@@ -122,6 +122,9 @@ class MultiAgentPPOLearner(PPOLearner):
         critic(probe)
         return actor, critic
 
+    def _log_std(self) -> nn.Parameter:
+        return self.actor.module[0].module[1].log_std
+
     def _loss_options(self) -> dict[str, Any]:
         # Independent agents normalise their advantages over their own samples only.
         return {} if self.shared else {"normalize_advantage_exclude_dims": (-2,)}

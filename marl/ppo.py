@@ -19,6 +19,7 @@ from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
+from controllers.errors import ConfigError
 from marl.learner import TorchRLLearner
 from marl.networks import mlp, refuse_init_action_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
 
@@ -69,6 +70,10 @@ class PPOLearner(TorchRLLearner):
         critic(probe)
         return actor, critic
 
+    def _log_std(self) -> nn.Parameter:
+        """The actor's state-independent log std (the multi-agent learners keep theirs elsewhere)."""
+        return self.actor.module[0].module[1].state_independent_scale
+
     def _loss_options(self) -> dict[str, Any]:
         return {}
 
@@ -101,7 +106,13 @@ class PPOLearner(TorchRLLearner):
             **self._loss_options(),
         )
         self._configure(self.advantage, self.loss)
-        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
+        if cfg.final_log_std is not None:
+            if self.source.discrete:
+                raise ConfigError(
+                    "algo.final_log_std", f"is for continuous actions; env={self.source.name} has discrete actions"
+                )
+            self._log_std().requires_grad_(False)  # scheduled, not learned
+        self.optimizer = torch.optim.Adam([p for p in self.loss.parameters() if p.requires_grad], lr=cfg.lr)
         self.buffer = TensorDictReplayBuffer(
             storage=LazyTensorStorage(cfg.frames_per_batch),
             sampler=SamplerWithoutReplacement(),
@@ -132,6 +143,12 @@ class PPOLearner(TorchRLLearner):
         if cfg.anneal_lr and self._lr_horizon:
             for group in self.optimizer.param_groups:
                 group["lr"] = cfg.lr * max(0.0, 1.0 - self.frames_done / self._lr_horizon)
+        if cfg.final_log_std is not None and self._lr_horizon:
+            # The std the next batch is collected with; the loss sees the one this batch was collected with.
+            done = min(1.0, self.frames_done / self._lr_horizon)
+            next_log_std = cfg.init_log_std + (cfg.final_log_std - cfg.init_log_std) * done
+        else:
+            next_log_std = None
         totals: dict[str, float] = {}
         count = 0
         for _ in range(cfg.epochs):
@@ -151,6 +168,9 @@ class PPOLearner(TorchRLLearner):
                 for key in ("loss_objective", "loss_critic", "entropy", "kl_approx"):
                     if key in losses.keys():
                         totals[key] = totals.get(key, 0.0) + losses[key].mean().item()
+        if next_log_std is not None:
+            with torch.no_grad():
+                self._log_std().fill_(next_log_std)
         return {key: value / count for key, value in totals.items()}
 
     def _state(self) -> dict[str, Any]:

@@ -11,7 +11,7 @@ from tensordict import TensorDict
 from experiments import tasks
 from experiments.tasks.cartpole import CartPoleSchema
 from experiments.tasks.ring import RingEnvSchema
-from marl import CollectorConfig, DQNConfig, PPOConfig, make_learner
+from marl import CollectorConfig, DQNConfig, MultiAgentPPOConfig, PPOConfig, make_learner
 from marl import checkpoint as ckpt
 
 SHORT_RING = {"warmup_s": 1.0, "horizon_s": 10.0}
@@ -177,6 +177,37 @@ def test_ppo_init_action_starts_the_policy_at_that_action_and_refuses_one_outsid
         make_learner(tasks.env_source(ring()), dataclasses.replace(cfg, init_action=1.0), CollectorConfig(), seed=0)
     with pytest.raises(ConfigError, match="algo.init_action: is for continuous actions"):
         make_learner(tasks.env_source(ring("discrete")), cfg, CollectorConfig(), seed=0)
+
+
+@pytest.mark.parametrize("env_name", ["ring", "ring_multi"])
+def test_ppo_final_log_std_collects_each_batch_with_the_scheduled_std_and_never_learns_it(env_name):
+    from controllers.errors import ConfigError
+
+    env = RingEnvSchema(name=env_name, num_avs=1 if env_name == "ring" else 3, **SHORT_RING)
+    if env_name == "ring":
+        source, cfg = tasks.env_source(env), dataclasses.replace(ALGOS["ppo"], init_log_std=-1.0, final_log_std=-2.5)
+        scale_key = "scale"
+    else:
+        source = tasks.env_source(env)
+        cfg = MultiAgentPPOConfig(
+            name="independent_ppo", frames_per_batch=100, minibatch_size=50, epochs=2, num_cells=[16]
+        )
+        cfg = dataclasses.replace(cfg, init_log_std=-1.0, final_log_std=-2.5)
+        scale_key = ("agents", "scale")
+    learner = make_learner(source, cfg, CollectorConfig(), seed=0)
+    collected = []
+    learn = learner._learn
+
+    def recording(batch):
+        collected.append(sorted(set(batch[scale_key].log().flatten().round(decimals=4).tolist())))
+        return learn(batch)
+
+    learner._learn = recording
+    learner.train(300)
+    assert collected == [[-1.0], [-1.5], [-2.0]]  # init + (final - init) * frames done / 300
+    assert learner._log_std().flatten().tolist() == pytest.approx([-2.5] * learner._log_std().numel())
+    with pytest.raises(ConfigError, match="algo.final_log_std: is for continuous actions"):
+        make_learner(tasks.env_source(dataclasses.replace(env, action="discrete")), cfg, CollectorConfig(), seed=0)
 
 
 def test_ppo_advantages_are_the_vectorized_gae_and_match_torchrls_loop_over_time():
