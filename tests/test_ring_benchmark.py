@@ -128,6 +128,12 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
         ("experiments.evaluate", ["env=ring", "controller=constant_gain"], "error: env.action"),
         ("experiments.benchmark", ["env=ring", "study.selection_seeds=[100]"], "error: study.selection_seeds"),
         ("experiments.benchmark", ["env=ring", "study.lengths=[100]"], "error: study.lengths"),
+        ("experiments.benchmark", ["env=ring", "study.train_seeds=[0,1000]"], "error: study.train_seeds"),
+        (
+            "experiments.benchmark",
+            ["env=ring", "study.rows.ppo_offset.train_seeds=[3,100]"],
+            "error: study.rows.ppo_offset.train_seeds: must be disjoint from study.eval_seeds",
+        ),
         ("experiments.benchmark", ["env=warehouse"], "error: env: env=warehouse has no benchmark"),
         (
             "experiments.benchmark",

@@ -5,9 +5,10 @@
 
 Every row is scored on the evaluation protocol (IDM for ``protocol.override_s``, then the row's
 policy for ``protocol.control_s``) at each length in ``study.lengths``, on ``study.eval_seeds``,
-under ``study.failsafe``. Seeds are disjoint: learners train on ``study.train_seeds`` (their
-environments' own streams), ``best.pt`` is chosen on ``study.selection_seeds`` (averaged over
-``study.selection_lengths``, by default every length: ``env.eval_lengths`` in training), the
+under ``study.failsafe``. Seeds are disjoint: learners train on ``study.train_seeds`` or their
+row's own ``train_seeds`` (their environments' own streams), ``best.pt`` is chosen on
+``study.selection_seeds`` (averaged over ``study.selection_lengths``, by default every length:
+``env.eval_lengths`` in training), the
 constant's acceleration and the oracle FollowerStopper's desired speed are chosen on the
 selection seeds too, and only ``study.eval_seeds`` are reported. A rerun reuses a finished run
 only if it was trained with the same settings.
@@ -67,6 +68,7 @@ class BenchmarkRowSchema:
     env_overrides: list[str] = field(default_factory=list)  # controller and constant rows: env.* of their env
     init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
     frames: int = 0  # learner rows: training frames per seed
+    train_seeds: list[int] | None = None  # learner rows: their training seeds; None: study.train_seeds
     note: str = ""  # what differs from the seed, printed in the row after the composed action set (and budget)
 
 
@@ -152,6 +154,17 @@ def selection_overrides(cfg: Any) -> list[str]:
     ]
 
 
+def row_train_seeds(row: Any, cfg: Any) -> list[int]:
+    return list(cfg.train_seeds if row.train_seeds is None else row.train_seeds)
+
+
+def check_train_seeds(seeds: list[int], cfg: Any, key: str) -> None:
+    configs.seeds(seeds, key)
+    for other in ("eval_seeds", "selection_seeds"):
+        if set(seeds) & set(getattr(cfg, other)):
+            raise ConfigError(key, f"must be disjoint from study.{other} (got {seeds})")
+
+
 def train_overrides(row: Any, cfg: Any) -> list[str]:
     return [f"algo={row.name}", *env_overrides(row, cfg), f"frames={row.frames}", *row.overrides]
 
@@ -162,8 +175,9 @@ def controller_node(name: str, overrides: list[str]) -> Any:
 
 def check(table: DictConfig) -> None:
     cfg = typed(table.study, RingBenchmarkSchema, "study")
-    for key in ("eval_seeds", "selection_seeds", "train_seeds"):
+    for key in ("eval_seeds", "selection_seeds"):
         configs.seeds(getattr(cfg, key), f"study.{key}")
+    check_train_seeds(cfg.train_seeds, cfg, "study.train_seeds")
     if set(cfg.eval_seeds) & set(cfg.selection_seeds):
         raise ConfigError("study.selection_seeds", "must be disjoint from study.eval_seeds (they are reported)")
     if not cfg.lengths:
@@ -204,6 +218,8 @@ def check(table: DictConfig) -> None:
         if row.kind == "learner":
             if row.frames < 1:
                 raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
+            if row.train_seeds is not None:
+                check_train_seeds(row.train_seeds, cfg, f"{key}.train_seeds")
             train_cfg = compose("train", overrides=train_overrides(row, cfg))
             task, env = configs.env_config(train_cfg.env)
             configs.algo_config(train_cfg.algo, task, env)
@@ -329,7 +345,7 @@ class Benchmark:
 
     def learner_row(self, key: str, row: Any) -> dict[str, Any]:
         folder = self.folder / "runs" / key
-        seeds = list(self.cfg.train_seeds)
+        seeds = row_train_seeds(row, self.cfg)
         overrides = [*train_overrides(row, self.cfg), *selection_overrides(self.cfg)]
         for seed in seeds:
             run = folder / f"seed{seed}"

@@ -82,6 +82,7 @@ rows:
     # the curves peaked at 28.8k-38.4k and ended below their peaks. Sigma 0.22: at 0.37 the policy kept
     # an offset of +0.2 m/s at small gaps, where the catch-up rule has 0
     frames: 72000
+    train_seeds: [0, 1, 2, 3, 4]  # the headline row: 5 training seeds (seed 3 stays at its start)
     overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
                 "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=50",
                 "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120", "algo.init_log_std=-1.5",
