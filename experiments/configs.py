@@ -161,6 +161,10 @@ def algo_config(node: DictConfig, task: Task, env_cfg: Any, key: str = "algo") -
     check_match(cfg.name, task, env_cfg)
     if getattr(cfg, "critic_state", False) and caps.GLOBAL_STATE not in task.offers(env_cfg):
         raise ConfigError(f"{key}.critic_state", f"needs the env's global state(); env={task.name} has none")
+    if caps.DISCRETE_ACTIONS in task.offers(env_cfg):
+        for option in ("init_action", "final_log_std"):
+            if getattr(cfg, option, None) is not None:
+                raise ConfigError(f"{key}.{option}", f"is for continuous actions; env={task.name} has discrete actions")
     return cfg
 
 

@@ -30,6 +30,8 @@ def test_bad_config_is_one_line_naming_the_key(assert_refused_in_one_line, overr
     [
         ("experiments.evaluate", ["env.length=100"], "env.length"),
         ("experiments.train", ["env.lenght=230"], "env.lenght"),
+        ("experiments.train", ["algo=ppo", "env.action=discrete", "algo.final_log_std=-2"], "algo.final_log_std"),
+        ("experiments.train", ["algo=ppo", "env.action=discrete", "algo.init_action=0.2"], "algo.init_action"),
         ("experiments.table", ["study.train_seeds=[]"], "study.train_seeds"),
     ],
 )
