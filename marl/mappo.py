@@ -21,7 +21,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from marl.envs import GROUP
-from marl.networks import refuse_init_action_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
+from marl.networks import refuse_continuous_options_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
 from marl.ppo import PPOLearner
 
 
@@ -71,7 +71,7 @@ class MultiAgentPPOLearner(PPOLearner):
             )
 
         if source.discrete:
-            refuse_init_action_on_discrete(cfg, source)
+            refuse_continuous_options_on_discrete(cfg, source)
             head = net(source.action_spec.n)
             scale_output_layer(head, cfg.init_policy_scale)
             module = TensorDictModule(head, [obs_key], [(GROUP, "logits")])

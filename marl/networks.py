@@ -49,9 +49,10 @@ def tanh_preimage(action: float, low: torch.Tensor, high: torch.Tensor, key: str
     return math.atanh((2 * action - lo - hi) / (hi - lo))
 
 
-def refuse_init_action_on_discrete(cfg: Any, source: Any) -> None:
-    if cfg.init_action is not None:
-        raise ConfigError("algo.init_action", f"is for continuous actions; env={source.name} has discrete actions")
+def refuse_continuous_options_on_discrete(cfg: Any, source: Any) -> None:
+    for option in ("init_action", "final_log_std"):
+        if getattr(cfg, option) is not None:
+            raise ConfigError(f"algo.{option}", f"is for continuous actions; env={source.name} has discrete actions")
 
 
 def mlp(in_features: int, out_features: int, num_cells: list[int]) -> MLP:

@@ -19,9 +19,8 @@ from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
-from controllers.errors import ConfigError
 from marl.learner import TorchRLLearner
-from marl.networks import mlp, refuse_init_action_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
+from marl.networks import mlp, refuse_continuous_options_on_discrete, scale_output_layer, set_output_bias, tanh_preimage
 
 
 class PPOLearner(TorchRLLearner):
@@ -32,7 +31,7 @@ class PPOLearner(TorchRLLearner):
         cfg, spec = self.cfg, self.source.action_spec
         n_obs = self.source.observation_shape[-1]
         if self.source.discrete:
-            refuse_init_action_on_discrete(cfg, self.source)
+            refuse_continuous_options_on_discrete(cfg, self.source)
             head = mlp(n_obs, spec.n, cfg.num_cells)
             scale_output_layer(head, cfg.init_policy_scale)
             logits = TensorDictModule(head, ["observation"], ["logits"])
@@ -106,11 +105,7 @@ class PPOLearner(TorchRLLearner):
             **self._loss_options(),
         )
         self._configure(self.advantage, self.loss)
-        if cfg.final_log_std is not None:
-            if self.source.discrete:
-                raise ConfigError(
-                    "algo.final_log_std", f"is for continuous actions; env={self.source.name} has discrete actions"
-                )
+        if cfg.final_log_std is not None:  # continuous actions only: _networks refused it on discrete ones
             self._log_std().requires_grad_(False)  # scheduled, not learned
         self.optimizer = torch.optim.Adam([p for p in self.loss.parameters() if p.requires_grad], lr=cfg.lr)
         self.buffer = TensorDictReplayBuffer(
