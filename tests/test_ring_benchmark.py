@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 
 from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
 from experiments import benchmark, cli, configs, schema
+from experiments.studies.ring_benchmark_report import summary_lines
 from experiments.table import STUDIES
 from experiments.tasks.ring_describe import training_text
 from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
@@ -217,6 +218,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     ):
         assert line in text, line
     assert "| FS oracle [U per length {230.0: " in text and "Total wall time" in text
+    assert text.index("### means over the lengths") < text.index("### control-phase return")
     assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()
     rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert set(rows_json["u"]["per_init"]) == {"0", "1"}
@@ -299,3 +301,52 @@ def test_a_learned_rows_budget_and_action_set_are_read_from_its_composed_env(ove
     with initialize_config_module("experiments.conf", version_base="1.3"):
         _, env = configs.env_config(compose("train", overrides=overrides).env)
     assert training_text(env, 120_000) == text
+
+
+def synthetic_run(ret: float, headway: float, num_avs: int = 1) -> dict:
+    return {
+        "return": ret,
+        "saturated_velocity": ret / 100,
+        "speed_std": 0.1,
+        "fuel_l_per_100km": 15.0,
+        "av_fuel_l_per_100km": 16.0,
+        "av_min_time_headway_control": headway,
+        "min_time_to_collision": None,
+        "collisions": 0,
+        "num_avs": num_avs,
+    }
+
+
+def test_the_summary_sets_each_learned_row_against_the_best_trivial_row_with_as_many_avs():
+    lengths = [220.0, 270.0]
+
+    def controller(label, returns, trivial, num_avs=1):
+        per_length = {L: [synthetic_run(r + 2 * k, 1.5 + k, num_avs) for r in returns] for k, L in enumerate(lengths)}
+        kind = "constant" if trivial else "controller"
+        return {"label": label, "kind": kind, "trivial": trivial, "over": "evaluation seeds", "per_length": per_length}
+
+    def learner(label, returns, num_avs=1):
+        seeds = {s: {L: [synthetic_run(r, 1.2, num_avs)] * 2 for L in lengths} for s, r in enumerate(returns)}
+        return {"label": label, "kind": "learner", "over": "training seeds", "checkpoints": {"last": seeds}}
+
+    results = {
+        "pi": controller("PI", [500, 510, 520], trivial=False),  # stronger, but not trivial
+        "c": controller("constant", [100, 102, 98], trivial=True),
+        "u": controller("untrained", [150, 150, 150], trivial=True),
+        "good": learner("good", [200, 205, 210]),
+        "close": learner("close", [140, 160, 175]),
+        "bad": learner("bad", [120, 130, 140]),
+        "three": learner("3 AVs", [200, 210, 220], num_avs=3),
+    }
+    text = "\n".join(summary_lines(results, lengths))
+    lines = {line.split(" | ")[0].removeprefix("| "): line for line in text.splitlines() if line.startswith("| ")}
+    assert lines["good, last.pt"].endswith("+35.8 % against untrained (151): above, the intervals apart |")
+    assert "against untrained (151): above, the intervals overlap |" in lines["close, last.pt"]
+    assert lines["bad, last.pt"].endswith("-13.9 % against untrained (151): below |")
+    assert lines["3 AVs, last.pt"].endswith("no trivial row with as many AVs |")
+    # every return is the mean over the lengths (each controller unit: r at 220 m, r + 2 at 270 m), the
+    # lowest headway the lowest of any run, and a controller row has no verdict
+    assert (
+        lines["constant"].startswith("| constant | 3 evaluation seeds | 101 ± ")
+        and "| 1.50 | — | 0 |  |" in lines["constant"]
+    )

@@ -29,9 +29,11 @@ Rows (``study.rows``), each a ``kind``:
   number) and ``best.pt`` beside it.
 
 A learned row's interval is over its training seeds (each the mean over the evaluation seeds);
-a controller's over the evaluation seeds. Writes DIR/results.md, DIR/results.json,
-DIR/lengths.png (saturated velocity, speed std and fuel against length, the equilibrium drawn in)
-and DIR/headway.png (the AVs' time headway against time at ``study.headway_length``).
+a controller's over the evaluation seeds. Writes DIR/results.md (a summary over the lengths that
+sets each learned row against the best trivial row with as many AVs, then a table per metric: the
+``ring_benchmark_report`` module), DIR/results.json, DIR/lengths.png (saturated velocity, speed std
+and fuel against length, the equilibrium drawn in) and DIR/headway.png (the AVs' time headway
+against time at ``study.headway_length``).
 """
 
 from __future__ import annotations
@@ -49,9 +51,8 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from controllers import equilibrium_speed
 from controllers.errors import ConfigError
 from experiments import configs, learned, subprocess_train
-from experiments.plots import plt
 from experiments.schema import ProtocolSchema, typed
-from experiments.stats import fmt_mean, mean_ci
+from experiments.studies.ring_benchmark_report import METRICS, plot_headway, plot_lengths, summary_lines, table_lines
 from experiments.tasks.ring import RingTask, env_idm_params
 from experiments.tasks.ring_describe import action_text, training_text
 from experiments.tasks.ring_protocol import av_time_headways
@@ -93,19 +94,8 @@ class RingBenchmarkSchema:
 
 
 KINDS = ("controller", "constant", "follower_stopper_oracle", "untrained", "learner")
-METRICS = (  # (key, what the table calls it, format)
-    ("return", "control-phase return (the training objective)", ".0f"),
-    ("saturated_velocity", "saturated velocity, m/s (last window)", ".3f"),
-    ("speed_std", "speed std, m/s (last window)", ".3f"),
-    ("fuel_l_per_100km", "fuel, L/100 km, all vehicles (last window)", ".2f"),
-    ("av_fuel_l_per_100km", "fuel, L/100 km, the AVs (last window)", ".2f"),
-    ("av_min_time_headway_control", "the AVs' minimum time headway, s (controlled phase)", ".2f"),
-    ("av_min_gap_control", "the AVs' minimum gap, m (controlled phase)", ".2f"),
-    ("min_time_to_collision", "minimum time-to-collision, s (last window)", ".2f"),
-    ("throughput", "throughput, vehicles/h past a point (last window)", ".0f"),
-    ("stopped_fraction_control", "vehicle-time stopped (< 0.5 m/s), controlled phase", ".3f"),
-    ("collisions", "collisions (controlled phase)", ".0f"),
-)
+TRIVIAL_KINDS = ("constant", "untrained")  # with the random controller: the rows a learned row must beat
+TRIVIAL_CONTROLLERS = ("random_accel",)
 
 
 def env_overrides(row: Any, cfg: Any) -> list[str]:
@@ -381,7 +371,15 @@ class Benchmark:
             "untrained": self.untrained_row,
             "learner": self.learner_row,
         }[row.kind]
-        return {"label": row.label, "kind": row.kind, "env": row.env, "note": self.note(row), **make(key, row)}
+        trivial = row.kind in TRIVIAL_KINDS or (row.kind == "controller" and row.name in TRIVIAL_CONTROLLERS)
+        return {
+            "label": row.label,
+            "kind": row.kind,
+            "env": row.env,
+            "trivial": trivial,
+            "note": self.note(row),
+            **make(key, row),
+        }
 
     def note(self, row: Any) -> str:
         """The row's note, led for a network's rows by its action set (learners: and budget) as composed."""
@@ -401,143 +399,6 @@ def summary(runs: list[dict]) -> str:
     )
 
 
-# -- tables and figures ------------------------------------------------------------------------
-
-
-def entries(result: dict[str, Any]) -> list[tuple[str, dict[float, list[Any]]]]:
-    """A row's table lines: (label suffix, {length: its units}), a unit being an evaluation seed's run
-    (controllers) or a training seed's runs over the evaluation seeds (learners)."""
-    if "per_length" in result:
-        return [("", result["per_length"])]
-    if "per_init" in result:
-        return [(f", init {init}", runs) for init, runs in result["per_init"].items()]
-    lines = []
-    for which, per_seed in result["checkpoints"].items():
-        seeds = list(per_seed)
-        lengths = list(per_seed[seeds[0]])
-        lines.append((f", {which}.pt", {length: [per_seed[s][length] for s in seeds] for length in lengths}))
-    return lines
-
-
-def unit_values(runs: Any, metric: str) -> list[float | None]:
-    """Per unit: a run's metric, or (learners: a list of runs per training seed) its mean over the runs."""
-    out: list[float | None] = []
-    for unit in runs:
-        if isinstance(unit, list):
-            values = [r.get(metric) for r in unit if r.get(metric) is not None]
-            out.append(float(np.mean(values)) if values else None)
-        else:
-            out.append(unit.get(metric))
-    return out
-
-
-def table_lines(results: dict[str, Any], lengths: list[float], metric: str, title: str, spec: str) -> list[str]:
-    lines = [
-        f"### {title}",
-        "",
-        "| row | seeds | " + " | ".join(f"{length:g} m" for length in lengths) + " | mean over lengths |",
-        "|---|---|" + "---|" * (len(lengths) + 1),
-    ]
-    for result in results.values():
-        for suffix, per_length in entries(result):
-            cells, means = [], []
-            for length in lengths:
-                values = unit_values(per_length[length], metric)
-                cells.append(
-                    fmt_mean([v for v in values if v is not None], spec)
-                    if metric != "collisions"
-                    else f"{sum(v or 0 for v in values):.0f}"
-                )
-                known = [v for v in values if v is not None]
-                means.append(float(np.mean(known)) if known else None)
-            n = len(per_length[lengths[0]])
-            known_means = [m for m in means if m is not None]
-            overall = f"{np.mean(known_means):{spec}}" if known_means else "—"
-            note = f" ({result['note']})" if result["note"] else ""
-            chosen = f" [{result['chosen']}]" if "chosen" in result else ""
-            over = result["over"] if n != 1 else result["over"].removesuffix("s")  # "1 training seed"
-            lines.append(
-                f"| {result['label']}{suffix}{note}{chosen} | {n} {over} | " + " | ".join(cells) + f" | {overall} |"
-            )
-    return [*lines, ""]
-
-
-def equilibrium_points(results: dict[str, Any], lengths: list[float]) -> list[float]:
-    """The analytic uniform-flow speed at each length, as the runs computed it from their own env."""
-    _, per_length = entries(next(iter(results.values())))[0]
-    return [
-        float(np.mean([v for v in unit_values(per_length[L], "equilibrium_speed") if v is not None])) for L in lengths
-    ]
-
-
-def several_avs(per_length: dict[float, list[Any]]) -> bool:
-    """Whether a row's runs had more than one AV (drawn dashed)."""
-    unit = next(iter(per_length.values()))[0]
-    run = unit[0] if isinstance(unit, list) else unit
-    return run.get("num_avs", 1) > 1
-
-
-def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> None:
-    panels = (
-        ("saturated_velocity", "saturated velocity, m/s"),
-        ("speed_std", "speed std, m/s"),
-        ("fuel_l_per_100km", "fuel, L/100 km (all vehicles)"),
-    )
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5), dpi=110)
-    colors = plt.get_cmap("tab20").colors
-    for ax, (metric, ylabel) in zip(axes, panels):
-        k = 0
-        for result in results.values():
-            for suffix, per_length in entries(result):
-                if suffix.endswith("best.pt"):
-                    continue
-                cis = [mean_ci([v for v in unit_values(per_length[L], metric) if v is not None]) for L in lengths]
-                means = np.array([c.value for c in cis])
-                half = np.array([c.half_width if np.isfinite(c.half_width) else 0.0 for c in cis])
-                style = "--" if several_avs(per_length) else "-"
-                color = colors[k % len(colors)]
-                k += 1
-                ax.plot(
-                    lengths, means, style, color=color, marker="o", markersize=3, label=f"{result['label']}{suffix}"
-                )
-                ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
-        if metric == "saturated_velocity":
-            v_eq = equilibrium_points(results, lengths)
-            ax.plot(lengths, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
-        ax.set(xlabel="ring length, m", ylabel=ylabel)
-        ax.grid(alpha=0.3)
-    axes[2].set_yscale("log")
-    axes[2].set_ylim(8, 60)  # a standing ring burns fuel and covers no distance: far above, off the chart
-    axes[0].legend(fontsize=6, loc="upper left")
-    fig.suptitle("ring benchmark: mean and 95% CI over the evaluation seeds (learners: over training seeds)")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
-def plot_headway(
-    headways: dict[str, tuple[np.ndarray, np.ndarray]], length: float, path: Path, floor: float | None = None
-) -> None:
-    """Each row's AV time headway against time; ``floor``: the fail-safe's minimum, drawn as a line."""
-    fig, ax = plt.subplots(figsize=(10, 4.5), dpi=110)
-    colors = plt.get_cmap("tab20").colors  # more rows than tab10 has colours
-    for k, (label, (times, values)) in enumerate(headways.items()):
-        ax.plot(times, values, linewidth=0.8, label=label, color=colors[k % len(colors)])
-    if floor is not None:
-        ax.axhline(floor, color="black", linestyle="--", linewidth=1.0, label=f"fail-safe minimum {floor:g} s")
-    ax.set(
-        xlabel="time, s",
-        ylabel="AV time headway (gap / speed), s",
-        ylim=(0, 6),
-        title=f"the AVs' time headway at {length:g} m, first evaluation seed (controlled phase)",
-    )
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
 def run(table: DictConfig, folder: Path) -> None:
     cfg = typed(table.study, RingBenchmarkSchema, "study")
     bench = Benchmark(cfg, folder)
@@ -554,6 +415,7 @@ def run(table: DictConfig, folder: Path) -> None:
         "cell: mean ± the half-width of its 95% Student-t interval.",
         "",
     ]
+    lines += summary_lines(results, lengths)
     for metric, title, spec in METRICS:
         lines += table_lines(results, lengths, metric, title, spec)
     total = time.perf_counter() - bench.started

@@ -1,0 +1,257 @@
+"""The ring benchmark's report: the summary over the lengths, a table per metric, and the figures.
+
+Each row's result (``Benchmark.row``) holds its runs as ``per_length`` (controllers),
+``per_init`` (untrained networks, one entry per initialisation) or ``checkpoints`` (learners: ``last``
+and ``best``, per training seed). A *unit* is what an interval is taken over: an evaluation seed's run
+for a controller, a training seed's runs over the evaluation seeds for a learner.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments.plots import plt
+from experiments.stats import fmt_mean, mean_ci
+
+METRICS = (  # (key, what the table calls it, format)
+    ("return", "control-phase return (the training objective)", ".0f"),
+    ("saturated_velocity", "saturated velocity, m/s (last window)", ".3f"),
+    ("speed_std", "speed std, m/s (last window)", ".3f"),
+    ("fuel_l_per_100km", "fuel, L/100 km, all vehicles (last window)", ".2f"),
+    ("av_fuel_l_per_100km", "fuel, L/100 km, the AVs (last window)", ".2f"),
+    ("av_min_time_headway_control", "the AVs' minimum time headway, s (controlled phase)", ".2f"),
+    ("av_min_gap_control", "the AVs' minimum gap, m (controlled phase)", ".2f"),
+    ("min_time_to_collision", "minimum time-to-collision, s (last window)", ".2f"),
+    ("throughput", "throughput, vehicles/h past a point (last window)", ".0f"),
+    ("stopped_fraction_control", "vehicle-time stopped (< 0.5 m/s), controlled phase", ".3f"),
+    ("collisions", "collisions (controlled phase)", ".0f"),
+)
+
+
+def entries(result: dict[str, Any]) -> list[tuple[str, dict[float, list[Any]]]]:
+    """A row's table lines: (label suffix, {length: its units}), a unit being an evaluation seed's run
+    (controllers) or a training seed's runs over the evaluation seeds (learners)."""
+    if "per_length" in result:
+        return [("", result["per_length"])]
+    if "per_init" in result:
+        return [(f", init {init}", runs) for init, runs in result["per_init"].items()]
+    lines = []
+    for which, per_seed in result["checkpoints"].items():
+        seeds = list(per_seed)
+        lengths = list(per_seed[seeds[0]])
+        lines.append((f", {which}.pt", {length: [per_seed[s][length] for s in seeds] for length in lengths}))
+    return lines
+
+
+def unit_values(runs: Any, metric: str) -> list[float | None]:
+    """Per unit: a run's metric, or (learners: a list of runs per training seed) its mean over the runs."""
+    out: list[float | None] = []
+    for unit in runs:
+        if isinstance(unit, list):
+            values = [r.get(metric) for r in unit if r.get(metric) is not None]
+            out.append(float(np.mean(values)) if values else None)
+        else:
+            out.append(unit.get(metric))
+    return out
+
+
+def table_lines(results: dict[str, Any], lengths: list[float], metric: str, title: str, spec: str) -> list[str]:
+    lines = [
+        f"### {title}",
+        "",
+        "| row | seeds | " + " | ".join(f"{length:g} m" for length in lengths) + " | mean over lengths |",
+        "|---|---|" + "---|" * (len(lengths) + 1),
+    ]
+    for result in results.values():
+        for suffix, per_length in entries(result):
+            cells, means = [], []
+            for length in lengths:
+                values = unit_values(per_length[length], metric)
+                cells.append(
+                    fmt_mean([v for v in values if v is not None], spec)
+                    if metric != "collisions"
+                    else f"{sum(v or 0 for v in values):.0f}"
+                )
+                known = [v for v in values if v is not None]
+                means.append(float(np.mean(known)) if known else None)
+            n = len(per_length[lengths[0]])
+            known_means = [m for m in means if m is not None]
+            overall = f"{np.mean(known_means):{spec}}" if known_means else "—"
+            note = f" ({result['note']})" if result["note"] else ""
+            chosen = f" [{result['chosen']}]" if "chosen" in result else ""
+            over = result["over"] if n != 1 else result["over"].removesuffix("s")  # "1 training seed"
+            lines.append(
+                f"| {result['label']}{suffix}{note}{chosen} | {n} {over} | " + " | ".join(cells) + f" | {overall} |"
+            )
+    return [*lines, ""]
+
+
+def equilibrium_points(results: dict[str, Any], lengths: list[float]) -> list[float]:
+    """The analytic uniform-flow speed at each length, as the runs computed it from their own env."""
+    _, per_length = entries(next(iter(results.values())))[0]
+    return [
+        float(np.mean([v for v in unit_values(per_length[L], "equilibrium_speed") if v is not None])) for L in lengths
+    ]
+
+
+def several_avs(per_length: dict[float, list[Any]]) -> bool:
+    """Whether a row's runs had more than one AV (drawn dashed)."""
+    unit = next(iter(per_length.values()))[0]
+    run = unit[0] if isinstance(unit, list) else unit
+    return run.get("num_avs", 1) > 1
+
+
+def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> None:
+    panels = (
+        ("saturated_velocity", "saturated velocity, m/s"),
+        ("speed_std", "speed std, m/s"),
+        ("fuel_l_per_100km", "fuel, L/100 km (all vehicles)"),
+    )
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5), dpi=110)
+    colors = plt.get_cmap("tab20").colors
+    for ax, (metric, ylabel) in zip(axes, panels):
+        k = 0
+        for result in results.values():
+            for suffix, per_length in entries(result):
+                if suffix.endswith("best.pt"):
+                    continue
+                cis = [mean_ci([v for v in unit_values(per_length[L], metric) if v is not None]) for L in lengths]
+                means = np.array([c.value for c in cis])
+                half = np.array([c.half_width if np.isfinite(c.half_width) else 0.0 for c in cis])
+                style = "--" if several_avs(per_length) else "-"
+                color = colors[k % len(colors)]
+                k += 1
+                ax.plot(
+                    lengths, means, style, color=color, marker="o", markersize=3, label=f"{result['label']}{suffix}"
+                )
+                ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
+        if metric == "saturated_velocity":
+            v_eq = equilibrium_points(results, lengths)
+            ax.plot(lengths, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
+        ax.set(xlabel="ring length, m", ylabel=ylabel)
+        ax.grid(alpha=0.3)
+    axes[2].set_yscale("log")
+    axes[2].set_ylim(8, 60)  # a standing ring burns fuel and covers no distance: far above, off the chart
+    axes[0].legend(fontsize=6, loc="upper left")
+    fig.suptitle("ring benchmark: mean and 95% CI over the evaluation seeds (learners: over training seeds)")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_headway(
+    headways: dict[str, tuple[np.ndarray, np.ndarray]], length: float, path: Path, floor: float | None = None
+) -> None:
+    """Each row's AV time headway against time; ``floor``: the fail-safe's minimum, drawn as a line."""
+    fig, ax = plt.subplots(figsize=(10, 4.5), dpi=110)
+    colors = plt.get_cmap("tab20").colors  # more rows than tab10 has colours
+    for k, (label, (times, values)) in enumerate(headways.items()):
+        ax.plot(times, values, linewidth=0.8, label=label, color=colors[k % len(colors)])
+    if floor is not None:
+        ax.axhline(floor, color="black", linestyle="--", linewidth=1.0, label=f"fail-safe minimum {floor:g} s")
+    ax.set(
+        xlabel="time, s",
+        ylabel="AV time headway (gap / speed), s",
+        ylim=(0, 6),
+        title=f"the AVs' time headway at {length:g} m, first evaluation seed (controlled phase)",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+SUMMARY_COLUMNS = (  # (key, column, format): means over the lengths
+    ("saturated_velocity", "saturated velocity, m/s", ".3f"),
+    ("speed_std", "speed std, m/s", ".3f"),
+    ("fuel_l_per_100km", "fuel, L/100 km", ".2f"),
+    ("av_fuel_l_per_100km", "AVs' fuel, L/100 km", ".2f"),
+)
+LOWEST_COLUMNS = (  # (key, column): the lowest over every length and run
+    ("av_min_time_headway_control", "AVs' lowest time headway, s"),
+    ("min_time_to_collision", "lowest time-to-collision, s"),
+)
+
+
+def unit_means(per_length: dict[float, list[Any]], lengths: list[float], metric: str) -> list[float]:
+    """Each unit's metric averaged over the lengths (units are in the same order at every length)."""
+    columns = [unit_values(per_length[length], metric) for length in lengths]
+    means = []
+    for values in zip(*columns, strict=True):
+        known = [v for v in values if v is not None]
+        if known:
+            means.append(float(np.mean(known)))
+    return means
+
+
+def runs_of(per_length: dict[float, list[Any]]) -> list[dict]:
+    """Every run of an entry, at every length."""
+    return [r for units in per_length.values() for unit in units for r in (unit if isinstance(unit, list) else [unit])]
+
+
+def lowest(per_length: dict[float, list[Any]], metric: str) -> float | None:
+    values = [r[metric] for r in runs_of(per_length) if r.get(metric) is not None]
+    return min(values) if values else None
+
+
+def against_trivial(line: tuple[str, list[float]], trivial: list[tuple[str, list[float]]]) -> str:
+    """A learned line's return against the best trivial line (by mean) with as many AVs."""
+    if not trivial:
+        return "no trivial row with as many AVs"
+    label, returns = line
+    best_label, best = max(trivial, key=lambda t: float(np.mean(t[1])))
+    ours, theirs = mean_ci(returns), mean_ci(best)
+    change = 100.0 * (ours.value / theirs.value - 1.0)
+    if ours.value <= theirs.value:
+        verdict = "below"
+    elif ours.low > theirs.high:
+        verdict = "above, the intervals apart"
+    else:
+        verdict = "above, the intervals overlap"
+    return f"{change:+.1f} % against {best_label} ({theirs.value:.0f}): {verdict}"
+
+
+def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
+    """One line per row entry: means over the lengths with the return's 95% interval, the lowest headway
+    and time-to-collision, the collisions, and (learned rows) the return against the best trivial row."""
+    header = ["row", "seeds", "return", *(c[1] for c in SUMMARY_COLUMNS), *(c[1] for c in LOWEST_COLUMNS)]
+    lines = [
+        "### means over the lengths",
+        "",
+        "Every column is the mean over the lengths, but the lowest headway and time-to-collision (over every"
+        " length and run) and the collisions (their sum). The return's interval is over the units, each"
+        " averaged over the lengths first. The last column sets each learned row against the best trivial"
+        " row (a constant, an untrained network, random) with as many AVs.",
+        "",
+        "| " + " | ".join([*header, "collisions", "return against the best trivial row"]) + " |",
+        "|---" * (len(header) + 2) + "|",
+    ]
+    trivial: dict[bool, list[tuple[str, list[float]]]] = {False: [], True: []}
+    entries_out = []
+    for result in results.values():
+        for suffix, per_length in entries(result):
+            returns = unit_means(per_length, lengths, "return")
+            label = f"{result['label']}{suffix}"
+            many = several_avs(per_length)
+            if result.get("trivial"):
+                trivial[many].append((label, returns))
+            entries_out.append((result, label, per_length, returns, many))
+    for result, label, per_length, returns, many in entries_out:
+        n = len(per_length[lengths[0]])
+        over = result["over"] if n != 1 else result["over"].removesuffix("s")
+        cells = [label, f"{n} {over}", fmt_mean(returns, ".0f")]
+        for metric, _, spec in SUMMARY_COLUMNS:
+            means = unit_means(per_length, lengths, metric)
+            cells.append(f"{np.mean(means):{spec}}" if means else "—")
+        for metric, _ in LOWEST_COLUMNS:
+            value = lowest(per_length, metric)
+            cells.append("—" if value is None else f"{value:.2f}")
+        collisions = sum(r.get("collisions", 0) for r in runs_of(per_length))
+        cells.append(f"{collisions:.0f}")
+        cells.append(against_trivial((label, returns), trivial[many]) if result.get("kind") == "learner" else "")
+        lines.append("| " + " | ".join(cells) + " |")
+    return [*lines, ""]
