@@ -104,41 +104,47 @@ def several_avs(per_length: dict[float, list[Any]]) -> bool:
     return run.get("num_avs", 1) > 1
 
 
+FUEL_TOP = 60.0  # L/100 km: a standing ring burns fuel and covers no distance, far above; off the chart
+
+
 def plot_lengths(results: dict[str, Any], lengths: list[float], path: Path) -> None:
+    """Saturated velocity, speed std and fuel against length: a row of panels for the one-AV rows and one
+    for the rows with several AVs, each with its legend beside it (``last.pt`` only for learners)."""
     panels = (
         ("saturated_velocity", "saturated velocity, m/s"),
         ("speed_std", "speed std, m/s"),
         ("fuel_l_per_100km", "fuel, L/100 km (all vehicles)"),
     )
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5), dpi=110)
-    colors = plt.get_cmap("tab20").colors
-    for ax, (metric, ylabel) in zip(axes, panels):
-        k = 0
-        for result in results.values():
-            for suffix, per_length in entries(result):
-                if suffix.endswith("best.pt"):
-                    continue
+    groups: dict[bool, list[tuple[str, dict[float, list[Any]]]]] = {False: [], True: []}
+    for result in results.values():
+        for suffix, per_length in entries(result):
+            if not suffix.endswith("best.pt"):
+                groups[several_avs(per_length)].append((f"{result['label']}{suffix}", per_length))
+    shown = [(many, lines) for many, lines in groups.items() if lines]
+    fig, axes = plt.subplots(len(shown), 3, figsize=(20, 5.5 * len(shown)), dpi=100, squeeze=False)
+    colors = plt.get_cmap("tab20").colors + plt.get_cmap("tab20b").colors  # a 3-AV group has over 20 lines
+    for row_axes, (many, lines) in zip(axes, shown, strict=True):
+        for ax, (metric, ylabel) in zip(row_axes, panels, strict=True):
+            for k, (label, per_length) in enumerate(lines):
                 cis = [mean_ci([v for v in unit_values(per_length[L], metric) if v is not None]) for L in lengths]
                 means = np.array([c.value for c in cis])
                 half = np.array([c.half_width if np.isfinite(c.half_width) else 0.0 for c in cis])
-                style = "--" if several_avs(per_length) else "-"
                 color = colors[k % len(colors)]
-                k += 1
-                ax.plot(
-                    lengths, means, style, color=color, marker="o", markersize=3, label=f"{result['label']}{suffix}"
-                )
-                ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
-        if metric == "saturated_velocity":
-            v_eq = equilibrium_points(results, lengths)
-            ax.plot(lengths, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
-        ax.set(xlabel="ring length, m", ylabel=ylabel)
-        ax.grid(alpha=0.3)
-    axes[2].set_yscale("log")
-    axes[2].set_ylim(8, 60)  # a standing ring burns fuel and covers no distance: far above, off the chart
-    axes[0].legend(fontsize=6, loc="upper left")
+                ax.plot(lengths, means, "-", color=color, marker="o", markersize=3, label=label)
+                if metric != "fuel_l_per_100km" or np.nanmax(means) < FUEL_TOP:  # no shading for a row off the chart
+                    ax.fill_between(lengths, means - half, means + half, color=color, alpha=0.12)
+            if metric == "saturated_velocity":
+                v_eq = equilibrium_points(results, lengths)
+                ax.plot(lengths, v_eq, color="black", linestyle="--", label="uniform-flow equilibrium (analytic)")
+            ax.set(xlabel="ring length, m", ylabel=ylabel, title=f"{'several AVs' if many else 'one AV'}: {ylabel}")
+            ax.grid(alpha=0.3)
+        row_axes[2].set_yscale("log")
+        row_axes[2].set_ylim(8, FUEL_TOP)
+        handles, labels = row_axes[0].get_legend_handles_labels()
+        row_axes[2].legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.suptitle("ring benchmark: mean and 95% CI over the evaluation seeds (learners: over training seeds)")
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
