@@ -204,11 +204,10 @@ def lowest(per_length: dict[float, list[Any]], metric: str) -> float | None:
     return min(values) if values else None
 
 
-def against_trivial(line: tuple[str, list[float]], trivial: list[tuple[str, list[float]]]) -> str:
-    """A learned line's return against the best trivial line (by mean) with as many AVs."""
+def against_trivial(returns: list[float], trivial: list[tuple[str, list[float]]]) -> str:
+    """A learned line's returns (one per unit) against the best trivial line (by mean) with as many AVs."""
     if not trivial:
         return "no trivial row with as many AVs"
-    label, returns = line
     best_label, best = max(trivial, key=lambda t: float(np.mean(t[1])))
     ours, theirs = mean_ci(returns), mean_ci(best)
     change = 100.0 * (ours.value / theirs.value - 1.0)
@@ -258,6 +257,6 @@ def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
             cells.append("—" if value is None else f"{value:.2f}")
         collisions = sum(r.get("collisions", 0) for r in runs_of(per_length))
         cells.append(f"{collisions:.0f}")
-        cells.append(against_trivial((label, returns), trivial[many]) if result.get("kind") == "learner" else "")
+        cells.append(against_trivial(returns, trivial[many]) if result.get("kind") == "learner" else "")
         lines.append("| " + " | ".join(cells) + " |")
     return [*lines, ""]
