@@ -167,6 +167,16 @@ def test_constant_and_untrained_controllers_through_the_cli(run_cli, tmp_path):
             ],
             "error: study.constant_gains",
         ),
+        (
+            "experiments.benchmark",
+            [
+                "env=ring",
+                "~study.rows",
+                "+study.rows={c:{label:c,kind:constant,constants:[-0.5,3.0],env_overrides:"
+                "['env.action=speed_offset','env.observe_speed_average_s=10','env.offset_catch_up_gain=0.75']}}",
+            ],
+            "error: study.rows.c.constants",
+        ),
     ],
 )
 def test_bad_benchmark_config_is_one_line(assert_refused_in_one_line, module, overrides, start, tmp_path):
@@ -188,7 +198,9 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "co3:{label:3 AVs offset,kind:constant,env:ring_multi,"
         "env_overrides:['env.action=speed_offset','env.observe_speed_average_s=10']},"
         "cg:{label:catch-up gain,kind:constant,"
-        "env_overrides:['env.action=catch_up_gain','env.observe_speed_average_s=10']}}"
+        "env_overrides:['env.action=catch_up_gain','env.observe_speed_average_s=10']},"
+        "cr:{label:offset on the rule,kind:constant,constants:[-0.1,0.0],env_overrides:"
+        "['env.action=speed_offset','env.observe_speed_average_s=10','env.offset_catch_up_gain=0.75']}}"
     )
     result = run_cli(
         "experiments.benchmark",
@@ -198,7 +210,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
         "study.selection_seeds=[1000]",
         "study.constant_accels=[0.05,1.0]",
         "study.constant_offsets=[0.25,0.5]",
-        "study.constant_gains=[0.5,1.0]",
+        "study.constant_gains=[0.5,0.75]",
         "study.oracle_fractions=[0.9,1.0]",
         "study.protocol.override_s=60",
         "study.protocol.control_s=40",
@@ -223,7 +235,10 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     rows_json = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert set(rows_json["u"]["per_init"]) == {"0", "1"}
     sweep = rows_json["cg"]["selection_returns"]  # what the constant's sweep saw, every value
-    assert set(sweep) == {"0.5", "1"} and rows_json["cg"]["chosen"] == f"gain +{max(sweep, key=sweep.get)} m/s"
+    assert set(sweep) == {"0.5", "0.75"} and rows_json["cg"]["chosen"] == f"gain +{max(sweep, key=sweep.get)} m/s"
+    assert set(rows_json["cr"]["selection_returns"]) == {"-0.1", "0"}  # the row's own constants, not the study's
+    # an offset of 0 on the rule drives as the catch-up gain 0.75
+    assert rows_json["cr"]["selection_returns"]["0"] == pytest.approx(sweep["0.75"], rel=1e-9)
 
 
 def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of_the_same_settings(run_cli, tmp_path):

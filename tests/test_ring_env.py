@@ -301,10 +301,52 @@ def test_a_catch_up_gain_is_the_speed_offset_of_the_gain_times_the_avs_catch_up_
     finally:
         gain.close()
         offset.close()
-    with pytest.raises(ConfigError, match="catch_up_gap_upper: must be > catch_up_gap_lower=7.0"):
-        RingEnv(action="catch_up_gain", observe_speed_average_s=10.0, catch_up_gap_upper=5.0)
-    with pytest.raises(ConfigError, match="catch_up_gap_lower: must be >= 0 m"):
-        RingEnv(action="catch_up_gain", observe_speed_average_s=10.0, catch_up_gap_lower=-1.0)
+
+
+def test_an_offset_on_the_catch_up_rule_drives_as_the_gain_plus_that_offset():
+    # offset_catch_up_gain G puts the offset action on top of the catch-up rule: offset 0 drives as
+    # action=catch_up_gain with gain G, and an offset u as the plain speed offset u + G * share
+    kwargs = {"observe_speed_average_s": 10.0, "warmup_s": 30.0, "horizon_s": 30.0}
+    residual = RingEnv(action="speed_offset", offset_catch_up_gain=0.75, **kwargs)
+    gain = RingEnv(action="catch_up_gain", **kwargs)
+    plain = RingEnv(action="speed_offset", max_speed_offset=2.0, **kwargs)
+    try:
+        (obs_r, info), (obs_g, _), (obs_p, _) = residual.reset(seed=4), gain.reset(seed=4), plain.reset(seed=4)
+        assert np.array_equal(obs_r, obs_g) and np.array_equal(obs_r, obs_p)
+        shares = []
+        for k in range(300):
+            u = [0.0, 0.5, -0.25][k // 100]
+            share = float(np.clip((info["gap"] - 7.0) / 23.0, 0.0, 1.0))
+            shares.append(share)
+            obs_r, reward_r, *_, info = residual.step(np.array([u], np.float32))
+            obs_p, reward_p, *_ = plain.step(np.array([u + 0.75 * share], np.float32))
+            # the plain env gets the sum as float32
+            assert np.allclose(obs_r, obs_p, atol=1e-6) and reward_r == pytest.approx(reward_p, abs=1e-6)
+            if k < 100:
+                obs_g, reward_g, *_ = gain.step(np.array([0.75], np.float32))
+                assert np.allclose(obs_r, obs_g, atol=1e-6) and reward_r == pytest.approx(reward_g, abs=1e-9)
+        assert min(shares) < max(shares)
+    finally:
+        residual.close()
+        gain.close()
+        plain.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"action": "catch_up_gain", "catch_up_gap_upper": 5.0}, "catch_up_gap_upper: must be > catch_up_gap_lower=7"),
+        ({"action": "catch_up_gain", "catch_up_gap_lower": -1.0}, "catch_up_gap_lower: must be >= 0 m"),
+        (
+            {"action": "catch_up_gain", "offset_catch_up_gain": 0.5},
+            "offset_catch_up_gain: adds to a speed offset: needs env.action=speed_offset or discrete_speed_offset",
+        ),
+        ({"action": "speed_offset", "offset_catch_up_gain": -0.5}, "offset_catch_up_gain: must be >= 0 m/s"),
+    ],
+)
+def test_bad_catch_up_config_is_refused_with_the_key(kwargs, match):
+    with pytest.raises(ConfigError, match=match):
+        RingEnv(observe_speed_average_s=10.0, **kwargs)
 
 
 def test_a_discrete_speed_offset_drives_as_the_continuous_offset_of_its_level():

@@ -20,7 +20,8 @@ Rows (``study.rows``), each a ``kind``:
   (by mean return over the lengths, on the selection seeds); on an env with ``env.action=speed_offset``
   (``env_overrides``), ``controller=constant_offset`` with the best ``offset`` of ``study.constant_offsets``:
   the trivial row of a learner that commands speed offsets; on ``env.action=catch_up_gain``,
-  ``controller=constant_gain`` with the best ``gain`` of ``study.constant_gains``;
+  ``controller=constant_gain`` with the best ``gain`` of ``study.constant_gains``; a row's own
+  ``constants`` replace the study's list (a residual's constants need negative offsets);
 - ``follower_stopper_oracle``: FollowerStopper with U tuned per length on the selection seeds
   from ``study.oracle_fractions`` of the analytic equilibrium speed: it knows the length, an oracle;
 - ``untrained``: ``controller=untrained``: the learner ``name``'s initial network, one row entry
@@ -70,6 +71,7 @@ class BenchmarkRowSchema:
     init_seeds: list[int] = field(default_factory=lambda: [0, 1, 2])  # untrained rows: the initialisations
     frames: int = 0  # learner rows: training frames per seed
     train_seeds: list[int] | None = None  # learner rows: their training seeds; None: study.train_seeds
+    constants: list[float] | None = None  # constant rows: the values swept; None: the study's list for the action
     note: str = ""  # what differs from the seed, printed in the row after the composed action set (and budget)
 
 
@@ -122,17 +124,22 @@ class ConstantSweep:
         return f"{self.parameter} {value:+g} {unit}"
 
 
-def constant_sweep(env: Any, cfg: Any) -> ConstantSweep:
+def constant_sweep(env: Any, cfg: Any, row: Any, key: str) -> ConstantSweep:
+    """The sweep of constant row ``row`` (``study.rows.<key>``): its own ``constants``, or the study's list."""
     if env.action == "speed_offset":
-        return ConstantSweep("study.constant_offsets", "constant_offset", "offset", list(cfg.constant_offsets))
-    if env.action == "catch_up_gain":
-        return ConstantSweep("study.constant_gains", "constant_gain", "gain", list(cfg.constant_gains))
-    if env.action == "continuous":
-        return ConstantSweep("study.constant_accels", "constant_accel", "accel", list(cfg.constant_accels))
-    raise ConfigError(
-        "env.action",
-        f"a constant row needs continuous (accelerations), speed_offset or catch_up_gain (got {env.action})",
-    )
+        sweep = ConstantSweep("study.constant_offsets", "constant_offset", "offset", list(cfg.constant_offsets))
+    elif env.action == "catch_up_gain":
+        sweep = ConstantSweep("study.constant_gains", "constant_gain", "gain", list(cfg.constant_gains))
+    elif env.action == "continuous":
+        sweep = ConstantSweep("study.constant_accels", "constant_accel", "accel", list(cfg.constant_accels))
+    else:
+        raise ConfigError(
+            "env.action",
+            f"a constant row needs continuous (accelerations), speed_offset or catch_up_gain (got {env.action})",
+        )
+    if row.constants is None:
+        return sweep
+    return replace(sweep, key=f"study.rows.{key}.constants", values=list(row.constants))
 
 
 def selection_overrides(cfg: Any) -> list[str]:
@@ -193,11 +200,11 @@ def check(table: DictConfig) -> None:
         if row.kind == "controller":
             configs.controller_config(controller_node(row.name, list(row.overrides)), task, env, key=f"{key}.name")
         if row.kind == "constant":
-            sweep = constant_sweep(env, cfg)
+            sweep = constant_sweep(env, cfg, row, name)
             if not sweep.values:
                 raise ConfigError(sweep.key, "needs at least one value")
-            for name, overrides in sweep.candidates():
-                configs.controller_config(controller_node(name, overrides), task, env, key=sweep.key)
+            for controller, overrides in sweep.candidates():
+                configs.controller_config(controller_node(controller, overrides), task, env, key=sweep.key)
         if row.kind in ("untrained", "learner") and row.name not in LEARNERS:
             raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
         if row.kind == "untrained":
@@ -291,7 +298,7 @@ class Benchmark:
 
     def constant_row(self, key: str, row: Any) -> dict[str, Any]:
         _, env = self.env_at(row, self.cfg.lengths[0])
-        sweep = constant_sweep(env, self.cfg)
+        sweep = constant_sweep(env, self.cfg, row, key)
         lengths = list(self.cfg.lengths)
         scores = self.selection_returns(row, sweep.candidates(), lengths)
         over_lengths = np.mean([scores[length] for length in lengths], axis=0)

@@ -286,6 +286,8 @@ class RingTask(Task):
         details = {k: getattr(cfg, k) for k in keys}
         if cfg.min_speed_offset is not None:  # only where set: checkpoints from before the key still load
             details["min_speed_offset"] = cfg.min_speed_offset
+        if cfg.offset_catch_up_gain:
+            details["offset_catch_up_gain"] = cfg.offset_catch_up_gain
         return details
 
     # -- scoring ------------------------------------------------------------------------------

@@ -47,6 +47,11 @@ class RingConfig:
     # m/s, the range's other end (None: -max_speed_offset). Above 0, every offset asks the AV to
     # go faster than its own average, and no action brakes the ring down
     min_speed_offset: float | None = None
+    # m/s, action=speed_offset and discrete_speed_offset: the command also adds this gain x the
+    # catch-up share clip((gap - catch_up_gap_lower) / (catch_up_gap_upper - catch_up_gap_lower), 0, 1),
+    # read every SUMO step, so that the offset is a residual on the catch-up rule (an offset of 0
+    # drives as action=catch_up_gain with this gain); 0: none
+    offset_catch_up_gain: float = 0.0
     max_catch_up_gain: float = 1.5  # m/s, action=catch_up_gain only
     catch_up_gap_lower: float = 7.0  # m, action=catch_up_gain: no catch-up below this gap (PI's s_lower)
     catch_up_gap_upper: float = 30.0  # m, the whole gain from this gap on (PI's s_upper)
@@ -93,6 +98,7 @@ class RingConfig:
 ACTION_KINDS = ("continuous", "discrete", "speed", "speed_offset", "discrete_speed_offset", "catch_up_gain")
 DISCRETE_ACTION_KINDS = ("discrete", "discrete_speed_offset")
 SPEED_OFFSET_KINDS = ("speed_offset", "discrete_speed_offset", "catch_up_gain")  # on the AV's average speed
+OFFSET_ACTION_KINDS = ("speed_offset", "discrete_speed_offset")  # the action is the offset itself
 FAILSAFES = ("time_headway", "seed", "off")
 
 
@@ -152,6 +158,13 @@ def validate(cfg: RingConfig) -> None:
             "min_speed_offset",
             f"must be below max_speed_offset={cfg.max_speed_offset} m/s, or null for -max_speed_offset "
             f"(got {cfg.min_speed_offset})",
+        )
+    if not cfg.offset_catch_up_gain >= 0:
+        raise ConfigError("offset_catch_up_gain", f"must be >= 0 m/s (0: none; got {cfg.offset_catch_up_gain})")
+    if cfg.offset_catch_up_gain and cfg.action not in OFFSET_ACTION_KINDS:
+        raise ConfigError(
+            "offset_catch_up_gain",
+            f"adds to a speed offset: needs env.action={' or '.join(OFFSET_ACTION_KINDS)} (got {cfg.action})",
         )
     if not cfg.catch_up_gap_lower >= 0:
         raise ConfigError("catch_up_gap_lower", f"must be >= 0 m (got {cfg.catch_up_gap_lower})")

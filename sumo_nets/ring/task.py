@@ -178,7 +178,12 @@ class RingTask:
         total, count = 0.0, 0
         for _ in range(self.cfg.action_repeat):
             if self.speed_action:
-                offsets = decided * self._catch_up() if self.catch_up_action else decided
+                if self.catch_up_action:
+                    offsets = decided * self._catch_up()
+                elif self.cfg.offset_catch_up_gain:
+                    offsets = decided + self.cfg.offset_catch_up_gain * self._catch_up()
+                else:
+                    offsets = decided
                 commanded = self._tracking_accel(offsets + self.speed_averages if self.offset_action else offsets)
             else:
                 commanded = decided
@@ -226,7 +231,7 @@ class RingTask:
         return one_number_in(action, -cfg.max_accel, cfg.max_accel, what)
 
     def _catch_up(self) -> np.ndarray:
-        """action=catch_up_gain: each AV's share of the gain at its current gap, in [0, 1]."""
+        """Each AV's catch-up share at its current gap, in [0, 1] (catch_up_gain, offset_catch_up_gain)."""
         cfg = self.cfg
         gaps = self.sim.state.gaps[self.av_slots]
         span = cfg.catch_up_gap_upper - cfg.catch_up_gap_lower

@@ -89,6 +89,35 @@ rows:
                 "algo.lr=3e-4", "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "algo.init_action=0.5",
                 "eval_every=9600", "collector.workers=1", "collector.envs_per_worker=8"]
     note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.22, gamma 0.95, started at the offset +0.5, the mean gap observed, 8 rings per worker"
+  # A residual on the catch-up rule: the offset is added to "10 s mean speed + 0.75 m/s x PI's
+  # catch-up share" (env.offset_catch_up_gain), so that an offset of 0 drives as the constant
+  # catch-up gain 0.75, the one-AV row to beat. Its trivial rows: a constant offset on the rule
+  # (0 among them) and the untrained network, which commands about 0
+  constant_catch_up_offset:
+    label: best constant speed offset on the catch-up rule (10 s mean speed + 0.75 m/s x PI's catch-up share + c)
+    kind: constant
+    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=0.75"]
+    constants: [-0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.5]  # m/s; 0 is the constant catch-up gain 0.75
+  untrained_ppo_catch_up:
+    label: PPO on speed offsets on the catch-up rule, untrained
+    kind: untrained
+    name: ppo
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=0.75",
+                "env.observe_density=true", "env.action_repeat=50", "algo.init_policy_scale=0.01",
+                "algo.init_action=0.0"]   # the residual PPO row's network
+    note: "output layer scaled by 0.01, its bias set to the offset 0 (the catch-up rule itself)"
+  ppo_catch_up:
+    label: PPO on speed offsets on the catch-up rule (a residual)
+    kind: learner
+    name: ppo
+    frames: 72000  # decisions, one every 5 s: the ppo_offset row's recipe, started at the rule
+    train_seeds: [0, 1, 2, 3, 4]
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=0.75", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.frames_per_batch=480", "algo.minibatch_size=120",
+                "algo.init_log_std=-1.5", "algo.lr=3e-4", "algo.anneal_lr=true", "algo.init_policy_scale=0.01",
+                "algo.init_action=0.0", "eval_every=9600", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.22, gamma 0.95, started at the offset 0 (the catch-up rule), the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
