@@ -325,6 +325,7 @@ def synthetic_run(ret: float, headway: float, num_avs: int = 1) -> dict:
         "speed_std": 0.1,
         "fuel_l_per_100km": 15.0,
         "av_fuel_l_per_100km": 16.0,
+        "fuel_l_per_h": 0.9,
         "av_min_time_headway_control": headway,
         "min_time_to_collision": None,
         "collisions": 0,
@@ -346,7 +347,7 @@ def test_the_summary_sets_each_learned_row_against_the_best_trivial_row_with_as_
 
     results = {
         "pi": controller("PI", [500, 510, 520], trivial=False),  # stronger, but not trivial
-        "c": controller("constant", [100, 102, 98], trivial=True),
+        "c": controller("constant", [100, 102, 98], trivial=True) | {"chosen": "accel +0.05 m/s^2"},
         "u": controller("untrained", [150, 150, 150], trivial=True),
         "good": learner("good", [200, 205, 210]),
         "close": learner("close", [140, 160, 175]),
@@ -361,7 +362,6 @@ def test_the_summary_sets_each_learned_row_against_the_best_trivial_row_with_as_
     assert lines["3 AVs, last.pt"].endswith("no trivial row with as many AVs |")
     # every return is the mean over the lengths (each controller unit: r at 220 m, r + 2 at 270 m), the
     # lowest headway the lowest of any run, and a controller row has no verdict
-    assert (
-        lines["constant"].startswith("| constant | 3 evaluation seeds | 101 ± ")
-        and "| 1.50 | — | 0 |  |" in lines["constant"]
-    )
+    constant = lines["constant [accel +0.05 m/s^2]"]  # a constant row's label says which constant it chose
+    assert constant.startswith("| constant [accel +0.05 m/s^2] | 3 evaluation seeds | 101 ± ")
+    assert "| 15.00 | 16.00 | 0.900 | 1.50 | — | 0 |  |" in constant  # fuel per distance and per hour

@@ -22,6 +22,8 @@ METRICS = (  # (key, what the table calls it, format)
     ("speed_std", "speed std, m/s (last window)", ".3f"),
     ("fuel_l_per_100km", "fuel, L/100 km, all vehicles (last window)", ".2f"),
     ("av_fuel_l_per_100km", "fuel, L/100 km, the AVs (last window)", ".2f"),
+    # a crawling ring covers almost no distance, and its L/100 km runs away; the rate does not
+    ("fuel_l_per_h", "fuel rate, L/h per vehicle (last window)", ".3f"),
     ("av_min_time_headway_control", "the AVs' minimum time headway, s (controlled phase)", ".2f"),
     ("av_min_gap_control", "the AVs' minimum gap, m (controlled phase)", ".2f"),
     ("min_time_to_collision", "minimum time-to-collision, s (last window)", ".2f"),
@@ -176,6 +178,7 @@ SUMMARY_COLUMNS = (  # (key, column, format): means over the lengths
     ("speed_std", "speed std, m/s", ".3f"),
     ("fuel_l_per_100km", "fuel, L/100 km", ".2f"),
     ("av_fuel_l_per_100km", "AVs' fuel, L/100 km", ".2f"),
+    ("fuel_l_per_h", "fuel, L/h per vehicle", ".3f"),
 )
 LOWEST_COLUMNS = (  # (key, column): the lowest over every length and run
     ("av_min_time_headway_control", "AVs' lowest time headway, s"),
@@ -240,7 +243,8 @@ def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
     for result in results.values():
         for suffix, per_length in entries(result):
             returns = unit_means(per_length, lengths, "return")
-            label = f"{result['label']}{suffix}"
+            chosen = f" [{result['chosen']}]" if result.get("kind") == "constant" and "chosen" in result else ""
+            label = f"{result['label']}{suffix}{chosen}"
             many = several_avs(per_length)
             if result.get("trivial"):
                 trivial[many].append((label, returns))
