@@ -5,7 +5,8 @@
 Prints the checkpoint's greedy speed offset (m/s) at gaps of 3-30 m, at ring lengths 220, 245 and
 270 m and AV speeds 2 and 4 m/s (its leader at the same speed, its mean speed equal to its speed),
 and beside it the catch-up rule 0:0.75 of ``examples/ring_headroom.py offset``: 0.75 m/s x PI's
-catch-up share of the gap. For a one-AV checkpoint trained with ``env.action=speed_offset``,
+catch-up share of the gap (with ``env.offset_catch_up_gain`` the offset printed is the policy's
+residual plus the rule it rides on). For a one-AV checkpoint trained with ``env.action=speed_offset``,
 ``env.observe_density=true`` and ``env.observe_speed_average_s`` set, as the benchmark's
 ``ppo_offset`` row is.
 """
@@ -59,9 +60,9 @@ def observation(cfg: RingConfig, speed: float, gap: float, length: float) -> np.
     return observe(state, [0], [1], cfg, [length], speed_averages=np.array([speed]))
 
 
-def catch_up_rule(cfg: RingConfig, gap: float) -> float:
+def catch_up_share(cfg: RingConfig, gap: float) -> float:
     span = cfg.catch_up_gap_upper - cfg.catch_up_gap_lower
-    return RULE_GAIN * min(max((gap - cfg.catch_up_gap_lower) / span, 0.0), 1.0)
+    return min(max((gap - cfg.catch_up_gap_lower) / span, 0.0), 1.0)
 
 
 def main() -> None:
@@ -76,9 +77,14 @@ def main() -> None:
     print(f"speed offset, m/s, at the AV's gap (m): {header}")
     for length in LENGTHS:
         for speed in SPEEDS:
-            offsets = [float(np.ravel(policy.act(observation(cfg, speed, gap, length)))[0]) for gap in GAPS]
+            # with env.offset_catch_up_gain the action is a residual: add the rule's part it rides on
+            offsets = [
+                float(np.ravel(policy.act(observation(cfg, speed, gap, length)))[0])
+                + cfg.offset_catch_up_gain * catch_up_share(cfg, gap)
+                for gap in GAPS
+            ]
             print(f"  {length:g} m, speed {speed:g} m/s:{'':16}" + " ".join(f"{o:+6.2f}" for o in offsets))
-    rule = " ".join(f"{catch_up_rule(cfg, gap):+6.2f}" for gap in GAPS)
+    rule = " ".join(f"{RULE_GAIN * catch_up_share(cfg, gap):+6.2f}" for gap in GAPS)
     print(f"  the catch-up rule 0:0.75:{'':17}{rule}")
 
 
