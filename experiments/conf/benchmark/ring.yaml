@@ -210,28 +210,6 @@ rows:
                 "algo.critic_state=true", "algo.anneal_lr=true",
                 "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
     note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, started at the offset +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
-  untrained_vdn_offset_3:
-    label: 3 AVs, VDN on 5 s speed offsets, untrained
-    kind: untrained
-    name: vdn
-    env: ring_multi
-    overrides: ["env.action=discrete_speed_offset", "env.discrete_levels=5", "env.min_speed_offset=0",
-                "env.max_speed_offset=2", "env.observe_speed_average_s=10", "env.action_repeat=50",
-                "env.observe_density=true"]   # the 5 s VDN row's network
-  vdn_offset_3:
-    label: 3 AVs, VDN on 5 s speed offsets
-    kind: learner
-    name: vdn
-    env: ring_multi
-    # team decisions, one every 5 s, as the PPO offset rows decide: offsets 0..+2 m/s, so that an
-    # offset that grows with the gap (the 3-AV rule 0.25:2 of examples/ring_headroom.py) is in reach
-    frames: 28800
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
-                "env.discrete_levels=5", "env.min_speed_offset=0", "env.max_speed_offset=2",
-                "env.observe_speed_average_s=10", "env.observe_density=true", "env.action_repeat=50",
-                "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.eps_frames=9600",
-                "algo.reward_center=true", "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
