@@ -35,9 +35,8 @@ def action_text(env: Any) -> str:
         text = _levels(env.discrete_levels, "speed offsets", low, high, f"m/s on {mean}")
     else:  # catch_up_gain
         text = f"a catch-up gain in [0, {env.max_catch_up_gain:g}] m/s on {mean}"
-    base_gain = getattr(env, "offset_catch_up_gain", 0.0)
-    if base_gain:
-        text += f" + {base_gain:g} m/s x the catch-up share"
+    if env.offset_catch_up_gain:  # a RingConfig key, unlike residual above
+        text += f" + {env.offset_catch_up_gain:g} m/s x the catch-up share"
     return text
 
 
