@@ -87,6 +87,11 @@ def describe(identity: dict[str, Any]) -> str:
     return f"env={identity['env']} ({identity['actions']}, observation {identity['observation']})"
 
 
+def _detail(details: dict[str, Any], key: str) -> str:
+    # A key an identity leaves out of its details is one the config left at its default (unset).
+    return str(details[key]) if key in details else "unset"
+
+
 def check_matches(payload: dict[str, Any], env_identity: dict, algo: str | None = None) -> None:
     """Refuse a checkpoint made for another env or algorithm, saying what it was made for.
 
@@ -102,7 +107,7 @@ def check_matches(payload: dict[str, Any], env_identity: dict, algo: str | None 
         differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
         raise CheckpointMismatch(
             "observations differ from training: "
-            + ", ".join(f"env.{k}={ours.get(k)} here, {theirs.get(k)} in training" for k in differ)
+            + ", ".join(f"env.{k}={_detail(ours, k)} here, {_detail(theirs, k)} in training" for k in differ)
         )
     if algo is not None and payload["algo"] != algo:
         raise CheckpointMismatch(f"trained with algo={payload['algo']}, but this run is algo={algo}")

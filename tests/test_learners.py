@@ -127,6 +127,10 @@ def test_checkpoint_for_another_env_is_refused(tmp_path):
         ckpt.check_matches(ckpt.load(path), tasks.identity(cfg_for("ring", "ppo")))
     with pytest.raises(ckpt.CheckpointMismatch, match="algo=ppo"):
         ckpt.check_matches(ckpt.load(path), tasks.identity(CartPoleSchema()), algo="dqn")
+    ring = tasks.identity(cfg_for("ring", "ppo"))
+    residual = {**ring, "details": {**ring.get("details", {}), "offset_catch_up_gain": 0.75}}
+    with pytest.raises(ckpt.CheckpointMismatch, match=r"env.offset_catch_up_gain=unset here, 0.75 in training"):
+        ckpt.check_matches({"env": residual, "algo": "ppo"}, ring)
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ckpt.CheckpointMismatch, match="not a readable checkpoint"):
         ckpt.load(tmp_path / "junk.pt")
