@@ -110,16 +110,18 @@ rows:
     label: PPO on speed offsets on the catch-up rule (a residual)
     kind: learner
     name: ppo
-    # decisions, one every 5 s: the ppo_offset row's recipe, started at the rule, with gamma 0.99. At
-    # gamma 0.95 (a horizon of 100 s in a 300 s episode) the curves of seeds 0 and 1 left the rule
-    # downhill (to 11,082 and 10,934 on the selection seeds at 48-57.6k) and came back as the lr annealed
+    # decisions, one every 5 s: the ppo_offset row's recipe, started at the rule, with gamma 0.99 (at 0.95
+    # the curves left the rule downhill), 16 episodes per update instead of 8 and sigma annealed from 0.22
+    # to 0.03: with 8 episodes and sigma learned, every seed learned the rule + 0.05-0.10 m/s, below the
+    # rule (docs/results/ring.md, "PPO as a residual on the catch-up rule")
     frames: 72000
     overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
                 "env.observe_speed_average_s=10", "env.offset_catch_up_gain=0.75", "env.observe_density=true",
-                "env.action_repeat=50", "algo.gamma=0.99", "algo.frames_per_batch=480", "algo.minibatch_size=120",
-                "algo.init_log_std=-1.5", "algo.lr=3e-4", "algo.anneal_lr=true", "algo.init_policy_scale=0.01",
-                "algo.init_action=0.0", "eval_every=9600", "collector.workers=1", "collector.envs_per_worker=8"]
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.22, gamma 0.99, started at the offset 0 (the catch-up rule), the mean gap observed, 8 rings per worker"
+                "env.action_repeat=50", "algo.gamma=0.99", "algo.frames_per_batch=960", "algo.minibatch_size=240",
+                "algo.init_log_std=-1.5", "algo.final_log_std=-3.5", "algo.lr=3e-4", "algo.anneal_lr=true",
+                "algo.init_policy_scale=0.01", "algo.init_action=0.0", "eval_every=9600", "collector.workers=1",
+                "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.22 annealed to 0.03, gamma 0.99, 16 episodes per update, started at the offset 0 (the catch-up rule), the mean gap observed, 8 rings per worker"
   # three AVs (env=ring_multi): the same controllers drive every AV
   idm_3:
     label: 3 AVs, IDM only
