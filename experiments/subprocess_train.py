@@ -42,10 +42,16 @@ def reusable(folder: Path, overrides: list[str], key: str, checkpoint: str = "la
 
 def settings_that_differ(folder: Path, overrides: list[str]) -> list[str]:
     """The keys where FOLDER's saved config differs from ``experiments.train OVERRIDES`` composed now,
-    as ``key: saved -> wanted`` (needs Hydra initialised, as inside an entry point)."""
+    as ``key: saved -> wanted`` (needs Hydra initialised, as inside an entry point).
+
+    A key the saved config lacks was added to the schema after the run; it differs only where the
+    wanted value is not the one the run's own overrides compose to now (its default)."""
     saved = _flat(OmegaConf.to_container(OmegaConf.load(folder / ".hydra" / "config.yaml")))
     wanted = _flat(OmegaConf.to_container(compose("train", overrides=overrides)))
     keys = sorted((set(saved) | set(wanted)) - set(IGNORED_KEYS))
+    if set(wanted) - set(saved):
+        run_overrides = list(OmegaConf.load(folder / ".hydra" / "overrides.yaml"))
+        saved = {**_flat(OmegaConf.to_container(compose("train", overrides=run_overrides))), **saved}
     return [f"{k}: {saved.get(k)} -> {wanted.get(k)}" for k in keys if saved.get(k) != wanted.get(k)]
 
 

@@ -126,6 +126,9 @@ class PPOConfig:
     # run, instead of learning it (on the ring the learned one barely moves: docs/results/ring.md).
     # None: the std is learned.
     final_log_std: float | None = None
+    # Train only the critic on the batches collected in the first this many frames, so that the
+    # first policy updates follow a fitted value instead of a random critic's advantages.
+    critic_warmup_frames: int = 0
 
     def validate(self, key: str = "algo") -> None:
         _positive(
@@ -140,7 +143,7 @@ class PPOConfig:
             "init_policy_scale",
         )
         _unit(key, self, "gamma", "gae_lambda")
-        _non_negative(key, self, "entropy_coeff", "critic_coeff", "grad_clip")
+        _non_negative(key, self, "entropy_coeff", "critic_coeff", "grad_clip", "critic_warmup_frames")
         if self.critic_loss not in ("smooth_l1", "l2"):
             raise ConfigError(f"{key}.critic_loss", f"must be smooth_l1 or l2 (got {self.critic_loss!r})")
         if self.minibatch_size > self.frames_per_batch:

@@ -144,6 +144,7 @@ class PPOLearner(TorchRLLearner):
             next_log_std = cfg.init_log_std + (cfg.final_log_std - cfg.init_log_std) * done
         else:
             next_log_std = None
+        actor_held = self.frames_done <= cfg.critic_warmup_frames  # frames_done already counts this batch
         totals: dict[str, float] = {}
         count = 0
         for _ in range(cfg.epochs):
@@ -153,7 +154,9 @@ class PPOLearner(TorchRLLearner):
             self.buffer.extend(batch.reshape(-1))
             for minibatch in self.buffer:
                 losses = self._losses(minibatch)
-                loss = losses["loss_objective"] + losses["loss_critic"] + losses.get("loss_entropy", 0.0)
+                loss = losses["loss_critic"]
+                if not actor_held:
+                    loss = loss + losses["loss_objective"] + losses.get("loss_entropy", 0.0)
                 self.optimizer.zero_grad()
                 loss.backward()
                 self._clip_gradients()

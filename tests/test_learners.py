@@ -214,6 +214,36 @@ def test_ppo_final_log_std_collects_each_batch_with_the_scheduled_std_and_never_
         make_learner(tasks.env_source(dataclasses.replace(env, action="discrete")), cfg, CollectorConfig(), seed=0)
 
 
+def test_ppo_critic_warmup_holds_the_actor_and_trains_the_critic_on_the_first_batches():
+    from controllers.errors import ConfigError
+
+    cfg = dataclasses.replace(ALGOS["ppo"], critic_warmup_frames=100)
+    learner = make_learner(source_for("cartpole", "ppo"), cfg, CollectorConfig(), seed=0)
+    snapshots = []
+    learn = learner._learn
+
+    def recording(batch):
+        stats = learn(batch)
+        snapshots.append(
+            (
+                [p.detach().clone() for p in learner.actor.parameters()],
+                [p.detach().clone() for p in learner.critic.parameters()],
+            )
+        )
+        return stats
+
+    actor_before = [p.detach().clone() for p in learner.actor.parameters()]
+    critic_before = [p.detach().clone() for p in learner.critic.parameters()]
+    learner._learn = recording
+    learner.train(200)
+    (actor_1, critic_1), (actor_2, _) = snapshots
+    assert all(torch.equal(a, b) for a, b in zip(actor_before, actor_1))  # the first 100 frames: critic only
+    assert not all(torch.equal(a, b) for a, b in zip(critic_before, critic_1))
+    assert not all(torch.equal(a, b) for a, b in zip(actor_1, actor_2))  # then the policy learns too
+    with pytest.raises(ConfigError, match="algo.critic_warmup_frames: must be >= 0"):
+        dataclasses.replace(cfg, critic_warmup_frames=-1).validate()
+
+
 def test_ppo_advantages_are_the_vectorized_gae_and_match_torchrls_loop_over_time():
     learner = make_learner(source_for("cartpole", "ppo"), ALGOS["ppo"], CollectorConfig(), seed=0)
     generator = torch.Generator().manual_seed(0)
