@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from hydra import compose
+from hydra.errors import HydraException
 from omegaconf import OmegaConf
 
 from controllers.errors import ConfigError
@@ -50,9 +51,21 @@ def settings_that_differ(folder: Path, overrides: list[str]) -> list[str]:
     wanted = _flat(OmegaConf.to_container(compose("train", overrides=overrides)))
     keys = sorted((set(saved) | set(wanted)) - set(IGNORED_KEYS))
     if set(wanted) - set(saved):
-        run_overrides = list(OmegaConf.load(folder / ".hydra" / "overrides.yaml"))
-        saved = {**_flat(OmegaConf.to_container(compose("train", overrides=run_overrides))), **saved}
+        saved = {**_composed_now(folder), **saved}
     return [f"{k}: {saved.get(k)} -> {wanted.get(k)}" for k in keys if saved.get(k) != wanted.get(k)]
+
+
+def _composed_now(folder: Path) -> dict[str, Any]:
+    """FOLDER's run's own overrides composed with today's schema, flat; {} where they no longer compose
+    (a key since removed), so that the keys the saved config lacks count as differing."""
+    try:
+        return _flat(
+            OmegaConf.to_container(
+                compose("train", overrides=list(OmegaConf.load(folder / ".hydra" / "overrides.yaml")))
+            )
+        )
+    except HydraException:
+        return {}
 
 
 def _flat(node: Any, prefix: str = "") -> dict[str, Any]:

@@ -31,3 +31,9 @@ def test_a_key_added_after_the_run_matches_at_its_default_only(saved_before_a_ke
     assert subprocess_train.settings_that_differ(run, ["algo=ppo", "env=cartpole", "frames=200", "seed=0"]) == [
         "frames: 100 -> 200"
     ]
+
+
+def test_a_run_whose_overrides_no_longer_compose_differs_on_the_added_key(saved_before_a_key_existed):
+    run = saved_before_a_key_existed
+    OmegaConf.save(OmegaConf.create([*OVERRIDES, "algo.a_key_since_removed=1"]), run / ".hydra" / "overrides.yaml")
+    assert subprocess_train.settings_that_differ(run, OVERRIDES) == ["algo.critic_warmup_frames: None -> 0"]
