@@ -159,6 +159,14 @@ rows:
     kind: constant
     env: ring_multi
     env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.max_speed_offset=3"]   # VDN's and QMIX's action, continuous
+  constant_catch_up_offset_3:
+    label: 3 AVs, best constant speed offset on a catch-up rule (10 s mean speed + 2 m/s x PI's catch-up share + c)
+    kind: constant
+    env: ring_multi
+    # the rule's gain 2 from examples/ring_headroom.py offset --avs 3 on the selection seeds (0.25:2 the best
+    # of the rules tried); the env applies the catch-up term every SUMO step
+    env_overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2"]
+    constants: [0.0, 0.1, 0.25, 0.4, 0.5, 0.75]  # m/s
   untrained_vdn_3:
     label: 3 AVs, VDN, untrained
     kind: untrained
