@@ -220,6 +220,88 @@ rows:
                 "algo.critic_state=true", "algo.anneal_lr=true",
                 "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
     note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135, gamma 0.95, started at the offset +1 (the 3-AV best constant), the mean gap observed, 8 rings per worker"
+  # Residuals on the 3-AV catch-up rule: each AV's offset is added to "10 s mean speed + 2 m/s x PI's
+  # catch-up share" (env.offset_catch_up_gain=2), started at +0.25, the constant_catch_up_offset_3 row's
+  # choice, so that the untrained networks drive as the row to beat
+  untrained_shared_ppo_catch_up_3:
+    label: 3 AVs, shared PPO on speed offsets on the catch-up rule, untrained
+    kind: untrained
+    name: shared_ppo
+    env: ring_multi
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
+                "env.observe_density=true", "env.action_repeat=50", "algo.init_policy_scale=0.01",
+                "algo.init_action=0.25"]   # the residual shared PPO row's network
+    note: "output layer scaled by 0.01, its bias set to the offset +0.25 (the 3-AV catch-up rule's best constant)"
+  shared_ppo_catch_up_3:
+    label: 3 AVs, shared PPO on speed offsets on the catch-up rule (a residual)
+    kind: learner
+    name: shared_ppo
+    env: ring_multi
+    # team decisions, one every 5 s; the 1-AV residual's gamma, batch and sigma schedule
+    frames: 43200
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.99", "algo.frames_per_batch=960", "algo.minibatch_size=240",
+                "algo.init_log_std=-2.0", "algo.final_log_std=-3.5", "algo.lr=3e-4", "algo.anneal_lr=true",
+                "algo.init_policy_scale=0.01", "algo.init_action=0.25", "algo.centralised_critic=true",
+                "algo.critic_state=true", "eval_every=7200", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135 annealed to 0.03, gamma 0.99, 16 episodes per update, a critic on every agent's observation and the ring's state, started at the offset +0.25 on the catch-up rule, the mean gap observed, 8 rings per worker"
+  untrained_independent_ppo_catch_up_3:
+    label: 3 AVs, independent PPO on speed offsets on the catch-up rule, untrained
+    kind: untrained
+    name: independent_ppo
+    env: ring_multi
+    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
+                "env.observe_density=true", "env.action_repeat=50", "algo.init_policy_scale=0.01",
+                "algo.init_action=0.25"]   # the residual independent PPO row's networks
+    note: "output layers scaled by 0.01, their bias set to the offset +0.25 (the 3-AV catch-up rule's best constant)"
+  independent_ppo_catch_up_3:
+    label: 3 AVs, independent PPO on speed offsets on the catch-up rule (a residual)
+    kind: learner
+    name: independent_ppo
+    env: ring_multi
+    frames: 43200  # team decisions, one every 5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=speed_offset",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.99", "algo.frames_per_batch=960", "algo.minibatch_size=240",
+                "algo.init_log_std=-2.0", "algo.final_log_std=-3.5", "algo.lr=3e-4", "algo.anneal_lr=true",
+                "algo.init_policy_scale=0.01", "algo.init_action=0.25", "algo.critic_state=true",
+                "eval_every=7200", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s); one actor and one critic per AV, each critic on its AV's observation and the ring's state; MLP (64, 64), lr 3e-4 annealed to 0, sigma 0.135 annealed to 0.03, gamma 0.99, 16 episodes per update, started at the offset +0.25 on the catch-up rule, the mean gap observed, 8 rings per worker"
+  # VDN and QMIX on the same rule: 5 offsets, -0.25 to +0.75 m/s in steps of 0.25 (+0.25, the row to
+  # beat, among them; none brakes the ring)
+  untrained_vdn_catch_up_3:
+    label: 3 AVs, VDN on 5 speed offsets on the catch-up rule, untrained
+    kind: untrained
+    name: vdn
+    env: ring_multi
+    overrides: ["env.action=discrete_speed_offset", "env.discrete_levels=5", "env.min_speed_offset=-0.25",
+                "env.max_speed_offset=0.75", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
+                "env.observe_density=true", "env.action_repeat=50"]   # the residual VDN and QMIX rows' agent network
+  vdn_catch_up_3:
+    label: 3 AVs, VDN on 5 speed offsets on the catch-up rule
+    kind: learner
+    name: vdn
+    env: ring_multi
+    frames: 28800  # team decisions, one every 5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
+                "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
+                "algo.eps_frames=9600", "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, epsilon annealed over 9.6k decisions, the mean gap observed, 8 rings per worker"
+  qmix_catch_up_3:
+    label: 3 AVs, QMIX on 5 speed offsets on the catch-up rule
+    kind: learner
+    name: qmix
+    env: ring_multi
+    frames: 28800  # team decisions, one every 5 s
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
+                "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
+                "algo.eps_frames=9600", "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, epsilon annealed over 9.6k decisions, the mean gap observed, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
