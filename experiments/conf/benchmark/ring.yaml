@@ -59,7 +59,7 @@ rows:
     kind: learner
     name: ppo
     frames: 120000  # decisions, one every 0.5 s (600k SUMO steps)
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
+    overrides: &per_step_ppo ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
                 "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
                 "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
                 "collector.workers=1", "collector.envs_per_worker=8"]
@@ -179,7 +179,7 @@ rows:
     kind: untrained
     name: shared_ppo
     env: ring_multi
-    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
+    overrides: &untrained_ppo_offset_3 ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
                 "env.max_speed_offset=2", "env.action_repeat=50", "algo.init_policy_scale=0.01",
                 "algo.init_action=1.0"]   # the offset shared PPO row's network
     note: "output layer scaled by 0.01, its bias set to the offset +1 (the 3-AV best constant)"
@@ -203,9 +203,7 @@ rows:
     kind: untrained
     name: independent_ppo
     env: ring_multi
-    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.observe_density=true",
-                "env.max_speed_offset=2", "env.action_repeat=50", "algo.init_policy_scale=0.01",
-                "algo.init_action=1.0"]   # the offset independent PPO row's networks
+    overrides: *untrained_ppo_offset_3  # the same as untrained_shared_ppo_offset_3
     note: "output layers scaled by 0.01, their bias set to the offset +1 (the 3-AV best constant)"
   independent_ppo_offset_3:
     label: 3 AVs, independent PPO on speed offsets
@@ -228,7 +226,7 @@ rows:
     kind: untrained
     name: shared_ppo
     env: ring_multi
-    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
+    overrides: &untrained_ppo_catch_up_3 ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
                 "env.observe_density=true", "env.action_repeat=50", "algo.init_policy_scale=0.01",
                 "algo.init_action=0.25"]   # the residual shared PPO row's network
     note: "output layer scaled by 0.01, its bias set to the offset +0.25 (the 3-AV catch-up rule's best constant)"
@@ -251,9 +249,7 @@ rows:
     kind: untrained
     name: independent_ppo
     env: ring_multi
-    overrides: ["env.action=speed_offset", "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2",
-                "env.observe_density=true", "env.action_repeat=50", "algo.init_policy_scale=0.01",
-                "algo.init_action=0.25"]   # the residual independent PPO row's networks
+    overrides: *untrained_ppo_catch_up_3  # the same as untrained_shared_ppo_catch_up_3
     note: "output layers scaled by 0.01, their bias set to the offset +0.25 (the 3-AV catch-up rule's best constant)"
   independent_ppo_catch_up_3:
     label: 3 AVs, independent PPO on speed offsets on the catch-up rule (a residual)
@@ -284,7 +280,7 @@ rows:
     name: vdn
     env: ring_multi
     frames: 28800  # team decisions, one every 5 s
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
+    overrides: &value_decomposition_catch_up_3 ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
                 "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
                 "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
                 "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
@@ -296,11 +292,7 @@ rows:
     name: qmix
     env: ring_multi
     frames: 28800  # team decisions, one every 5 s
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
-                "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
-                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
-                "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
-                "algo.eps_frames=9600", "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8"]
+    overrides: *value_decomposition_catch_up_3  # the same as vdn_catch_up_3
     note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, epsilon annealed over 9.6k decisions, the mean gap observed, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
@@ -308,10 +300,7 @@ rows:
     name: shared_ppo
     env: ring_multi
     frames: 120000  # team decisions, one every 0.5 s (360k agent steps)
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
-                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
-                "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
-                "collector.workers=1", "collector.envs_per_worker=8"]
+    overrides: *per_step_ppo  # the same as ppo
     note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   independent_ppo_3:
     label: 3 AVs, independent PPO
@@ -319,10 +308,7 @@ rows:
     name: independent_ppo
     env: ring_multi
     frames: 120000  # team decisions, one every 0.5 s (360k agent steps)
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true", "env.action_repeat=5",
-                "algo.gamma=0.995", "algo.frames_per_batch=3000", "algo.minibatch_size=500", "algo.init_log_std=-2.0",
-                "algo.anneal_lr=true", "algo.init_policy_scale=0.01", "eval_every=60000",
-                "collector.workers=1", "collector.envs_per_worker=8"]
+    overrides: *per_step_ppo  # the same as ppo
     note: "seed: 1M steps of 0.1 s; MLP (64, 64), lr 1e-4 annealed to 0, sigma 0.135, the mean gap observed, 8 rings per worker"
   vdn_3:
     label: 3 AVs, VDN
@@ -330,7 +316,7 @@ rows:
     name: vdn
     env: ring_multi
     frames: 60000  # team decisions, one every 0.5 s
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true",
+    overrides: &per_step_value_decomposition_3 ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true",
                 "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
                 "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
                 "algo.reward_center=true", "eval_every=10000"]
@@ -341,8 +327,5 @@ rows:
     name: qmix
     env: ring_multi
     frames: 60000  # team decisions, one every 0.5 s
-    overrides: ["env.length_range=[220,270]", "env.warmup_s=75", "env.observe_density=true",
-                "env.action=discrete_speed_offset", "env.discrete_levels=5", "env.observe_speed_average_s=10",
-                "env.action_repeat=5", "algo.value_estimator=td_lambda", "algo.eps_frames=20000",
-                "algo.reward_center=true", "eval_every=10000"]
+    overrides: *per_step_value_decomposition_3  # the same as vdn_3
     note: "seed: 1M steps of 0.1 s, 2 accelerations; GRU 64, TD(lambda), reward centering"
