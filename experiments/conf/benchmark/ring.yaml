@@ -292,8 +292,15 @@ rows:
     name: qmix
     env: ring_multi
     frames: 28800  # team decisions, one every 5 s
-    overrides: *value_decomposition_catch_up_3  # the same as vdn_catch_up_3
-    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, epsilon annealed over 9.6k decisions, the mean gap observed, 8 rings per worker"
+    # vdn_catch_up_3's list and a Polyak target: with the hard copy every 200 gradient steps, 5
+    # training seeds returned 11,251 +- 89 on the evaluation seeds (docs/results/ring.md)
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
+                "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
+                "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
+                "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
+                "algo.eps_frames=9600", "eval_every=4800", "collector.workers=1", "collector.envs_per_worker=8",
+                "algo.target_tau=0.005"]
+    note: "trained after 300 s of IDM (seed: 1M steps of 0.1 s, 75 s, 2 accelerations); GRU 64, TD(lambda), reward centering, gamma 0.95, epsilon annealed over 9.6k decisions, a Polyak target (tau 0.005), the mean gap observed, 8 rings per worker"
   shared_ppo_3:
     label: 3 AVs, shared PPO
     kind: learner
