@@ -280,7 +280,7 @@ rows:
     name: vdn
     env: ring_multi
     frames: 28800  # team decisions, one every 5 s
-    overrides: &value_decomposition_catch_up_3 ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
+    overrides: ["env.length_range=[220,270]", "env.warmup_s=300", "env.action=discrete_speed_offset",
                 "env.discrete_levels=5", "env.min_speed_offset=-0.25", "env.max_speed_offset=0.75",
                 "env.observe_speed_average_s=10", "env.offset_catch_up_gain=2", "env.observe_density=true",
                 "env.action_repeat=50", "algo.gamma=0.95", "algo.value_estimator=td_lambda", "algo.reward_center=true",
