@@ -1,6 +1,10 @@
 """The throughput commands: the vehicle-count sweep and the training benchmark, run with tiny budgets."""
 
 import json
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -37,9 +41,17 @@ def test_ring_sweep_times_env_and_bare_loop_at_each_count_with_the_density_kept(
     assert (tmp_path / "scaling.png").stat().st_size > 10_000 and "| bare libsumo loop | 44 |" in result.stdout
 
 
-def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, monkeypatch):
-    scratch = tmp_path / "tmp"
-    scratch.mkdir()
+@pytest.fixture
+def short_scratch_dir() -> Iterator[Path]:
+    # multiprocessing puts its forkserver socket under TMPDIR, and an AF_UNIX path may hold only
+    # 107 bytes: a folder inside tmp_path (/tmp/pytest-of-USER/pytest-NNN/popen-gwN/test_...) is too long
+    scratch = Path(tempfile.mkdtemp(prefix="tmarl-scratch-"))
+    yield scratch
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
+def test_bench_train_times_a_learner_beside_its_env_and_sb3(run_cli, tmp_path, monkeypatch, short_scratch_dir):
+    scratch = short_scratch_dir
     monkeypatch.setenv("TMPDIR", str(scratch))  # where SB3's default logger would leave a folder per run
     args = [
         "algos=[ppo]",
