@@ -1,4 +1,5 @@
-"""95% confidence intervals for the tables: a mean's (Student t) and a success rate's (Wilson)."""
+"""95% confidence intervals for the tables: a mean's (Student t), a paired difference's over two crossed
+sets of seeds, and a success rate's (Wilson)."""
 
 from __future__ import annotations
 
@@ -34,6 +35,34 @@ def mean_ci(values: Sequence[float]) -> Interval:
         return Interval(mean, -math.inf, math.inf, 1)
     half = float(stats.t.ppf((1 + LEVEL) / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
     return Interval(mean, mean - half, mean + half, int(x.size))
+
+
+def crossed_mean_ci(differences: Sequence[Sequence[float]]) -> Interval:
+    """The mean of a table of paired differences, rows one per training seed and columns one per
+    evaluation seed, with a 95% interval that counts both kinds of seed as random.
+
+    Its variance is Var(row means)/rows + Var(column means)/columns, with Satterthwaite's degrees of
+    freedom: the two-way ANOVA estimate plus the interaction's share once more, so never narrower
+    than it. One row (a single training seed) or one column gives an infinitely wide interval.
+    ``n`` is the number of rows.
+    """
+    d = np.asarray(differences, dtype=float)
+    if d.ndim != 2 or d.size == 0 or np.isnan(d).any():
+        return Interval(math.nan, math.nan, math.nan, 0)
+    rows, columns = d.shape
+    mean = float(d.mean())
+    if rows == 1 or columns == 1:
+        return Interval(mean, -math.inf, math.inf, rows)
+    terms = [
+        (float(d.mean(axis=1).var(ddof=1)) / rows, rows - 1),
+        (float(d.mean(axis=0).var(ddof=1)) / columns, columns - 1),
+    ]
+    variance = sum(v for v, _ in terms)
+    if variance == 0.0:
+        return Interval(mean, mean, mean, rows)
+    dof = variance**2 / sum(v * v / k for v, k in terms)
+    half = float(stats.t.ppf((1 + LEVEL) / 2, dof) * math.sqrt(variance))
+    return Interval(mean, mean - half, mean + half, rows)
 
 
 def rate_ci(successes: int, n: int) -> Interval:

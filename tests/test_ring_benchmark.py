@@ -333,6 +333,32 @@ def synthetic_run(ret: float, headway: float, num_avs: int = 1) -> dict:
     }
 
 
+def test_the_paired_difference_finds_a_gain_that_the_evaluation_seeds_spread_hides():
+    # the evaluation seeds differ a lot (a hard seed, an easy one, ...), and the learner gains 20 on every
+    # one of them: the two rows' intervals overlap, the paired difference's stays above 0
+    lengths = [220.0, 270.0]
+    seed_level = [900.0, 1000.0, 1100.0, 950.0, 1050.0]
+    rule = {L: [synthetic_run(r, 1.5) for r in seed_level] for L in lengths}
+
+    def learner(label: str, gain_per_training_seed: list[float]) -> dict:
+        seeds = {
+            s: {L: [synthetic_run(r + g, 1.5) for r in seed_level] for L in lengths}
+            for s, g in enumerate(gain_per_training_seed)
+        }
+        return {"label": label, "kind": "learner", "over": "training seeds", "checkpoints": {"last": seeds}}
+
+    results = {
+        "rule": {"label": "rule", "kind": "constant", "trivial": True, "over": "evaluation seeds", "per_length": rule},
+        "gain": learner("gain", [18.0, 20.0, 22.0]),
+        "noise": learner("noise", [-30.0, 5.0, 40.0]),
+    }
+    text = "\n".join(summary_lines(results, lengths))
+    lines = {line.split(" | ")[0].removeprefix("| "): line for line in text.splitlines() if line.startswith("| ")}
+    assert "+2.0 % against rule (1000): above, the intervals overlap |" in lines["gain, last.pt"]
+    assert lines["gain, last.pt"].endswith("| +20 ± 5, the interval above 0 |")
+    assert "the interval holds 0 |" in lines["noise, last.pt"]
+
+
 def test_the_summary_sets_each_learned_row_against_the_best_trivial_row_with_as_many_avs():
     lengths = [220.0, 270.0]
 
@@ -356,12 +382,14 @@ def test_the_summary_sets_each_learned_row_against_the_best_trivial_row_with_as_
     }
     text = "\n".join(summary_lines(results, lengths))
     lines = {line.split(" | ")[0].removeprefix("| "): line for line in text.splitlines() if line.startswith("| ")}
-    assert lines["good, last.pt"].endswith("+35.8 % against untrained (151): above, the intervals apart |")
+    assert "| +35.8 % against untrained (151): above, the intervals apart |" in lines["good, last.pt"]
     assert "against untrained (151): above, the intervals overlap |" in lines["close, last.pt"]
-    assert lines["bad, last.pt"].endswith("-13.9 % against untrained (151): below |")
-    assert lines["3 AVs, last.pt"].endswith("no trivial row with as many AVs |")
+    assert "| -13.9 % against untrained (151): below |" in lines["bad, last.pt"]
+    assert lines["3 AVs, last.pt"].endswith("| no trivial row with as many AVs |  |")
+    # these learners ran 2 evaluation seeds and the trivial rows 3: nothing to pair
+    assert lines["good, last.pt"].endswith("| — (other evaluation seeds) |")
     # every return is the mean over the lengths (each controller unit: r at 220 m, r + 2 at 270 m), the
     # lowest headway the lowest of any run, and a controller row has no verdict
     constant = lines["constant [accel +0.05 m/s^2]"]  # a constant row's label says which constant it chose
     assert constant.startswith("| constant [accel +0.05 m/s^2] | 3 evaluation seeds | 101 ± ")
-    assert "| 15.00 | 16.00 | 0.900 | 1.50 | — | 0 |  |" in constant  # fuel per distance and per hour
+    assert "| 15.00 | 16.00 | 0.900 | 1.50 | — | 0 |  |  |" in constant  # fuel per distance and per hour

@@ -31,7 +31,8 @@ Rows (``study.rows``), each a ``kind``:
 
 A learned row's interval is over its training seeds (each the mean over the evaluation seeds);
 a controller's over the evaluation seeds. Writes DIR/results.md (a summary over the lengths that
-sets each learned row against the best trivial row with as many AVs, then a table per metric: the
+sets each learned row against the best trivial row with as many AVs, by their intervals and paired
+on the evaluation seeds, then a table per metric: the
 ``ring_benchmark_report`` module), DIR/results.json, DIR/lengths.png (saturated velocity, speed std
 and fuel against length, the equilibrium drawn in) and DIR/headway.png (the AVs' time headway
 against time at ``study.headway_length``).

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from experiments.plots import plt
-from experiments.stats import fmt_mean, mean_ci
+from experiments.stats import crossed_mean_ci, fmt_mean, mean_ci
 
 METRICS = (  # (key, what the table calls it, format)
     ("return", "control-phase return (the training objective)", ".0f"),
@@ -207,12 +207,30 @@ def lowest(per_length: dict[float, list[Any]], metric: str) -> float | None:
     return min(values) if values else None
 
 
-def against_trivial(returns: list[float], trivial: list[tuple[str, list[float]]]) -> str:
+def per_eval_seed(per_length: dict[float, list[Any]], lengths: list[float], metric: str) -> np.ndarray:
+    """(units, evaluation seeds): each run's metric averaged over the lengths; a controller's runs are one
+    unit. Every row runs the same evaluation seeds in the same order, so the columns pair across rows."""
+    at_lengths = []
+    for length in lengths:
+        units = per_length[length]
+        runs = units if isinstance(units[0], list) else [units]
+        at_lengths.append([[np.nan if r.get(metric) is None else r[metric] for r in unit] for unit in runs])
+    return np.nanmean(np.asarray(at_lengths, dtype=float), axis=0)
+
+
+Trivial = tuple[str, list[float], np.ndarray]  # label, its returns per unit, its returns per evaluation seed
+
+
+def best_trivial(trivial: list[Trivial]) -> Trivial | None:
+    return max(trivial, key=lambda t: float(np.mean(t[1]))) if trivial else None
+
+
+def against_trivial(returns: list[float], best: Trivial | None) -> str:
     """A learned line's returns (one per unit) against the best trivial line (by mean) with as many AVs."""
-    if not trivial:
+    if best is None:
         return "no trivial row with as many AVs"
-    best_label, best = max(trivial, key=lambda t: float(np.mean(t[1])))
-    ours, theirs = mean_ci(returns), mean_ci(best)
+    best_label, theirs_returns, _ = best
+    ours, theirs = mean_ci(returns), mean_ci(theirs_returns)
     change = 100.0 * (ours.value / theirs.value - 1.0)
     if ours.value <= theirs.value:
         verdict = "below"
@@ -223,22 +241,47 @@ def against_trivial(returns: list[float], trivial: list[tuple[str, list[float]]]
     return f"{change:+.1f} % against {best_label} ({theirs.value:.0f}): {verdict}"
 
 
+def paired_against_trivial(per_seed: np.ndarray, best: Trivial | None) -> str:
+    """The learned line minus the best trivial line, evaluation seed by evaluation seed (common random
+    numbers): the mean difference and its 95% interval over the training and the evaluation seeds."""
+    if best is None:
+        return ""
+    theirs = best[2]
+    if theirs.shape[1] != per_seed.shape[1]:
+        return "— (other evaluation seeds)"
+    diff = crossed_mean_ci(per_seed - theirs)
+    if diff.n == 0:
+        return "—"
+    if diff.low > 0:
+        verdict = "above 0"
+    elif diff.high < 0:
+        verdict = "below 0"
+    else:
+        verdict = "holds 0"
+    return f"{diff.value:+.0f} ± {diff.half_width:.0f}, the interval {verdict}"
+
+
 def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
     """One line per row entry: means over the lengths with the return's 95% interval, the lowest headway
-    and time-to-collision, the collisions, and (learned rows) the return against the best trivial row."""
+    and time-to-collision, the collisions, and (learned rows) the return against the best trivial row, by
+    their intervals and paired on the evaluation seeds."""
     header = ["row", "seeds", "return", *(c[1] for c in SUMMARY_COLUMNS), *(c[1] for c in LOWEST_COLUMNS)]
     lines = [
         "### means over the lengths",
         "",
         "Every column is the mean over the lengths, but the lowest headway and time-to-collision (over every"
         " length and run) and the collisions (their sum). The return's interval is over the units, each"
-        " averaged over the lengths first. The last column sets each learned row against the best trivial"
-        " row (a constant, an untrained network, random) with as many AVs.",
+        " averaged over the lengths first. The last two columns set each learned row against the best trivial"
+        " row (a constant, an untrained network, random) with as many AVs, first by their intervals, then"
+        " paired: the return minus that row's on the same evaluation seed, averaged, with an interval over"
+        " the training and the evaluation seeds (`experiments.stats.crossed_mean_ci`).",
         "",
-        "| " + " | ".join([*header, "collisions", "return against the best trivial row"]) + " |",
-        "|---" * (len(header) + 2) + "|",
+        "| "
+        + " | ".join([*header, "collisions", "return against the best trivial row", "paired difference from it"])
+        + " |",
+        "|---" * (len(header) + 3) + "|",
     ]
-    trivial: dict[bool, list[tuple[str, list[float]]]] = {False: [], True: []}
+    trivial: dict[bool, list[Trivial]] = {False: [], True: []}
     entries_out = []
     for result in results.values():
         for suffix, per_length in entries(result):
@@ -247,7 +290,7 @@ def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
             label = f"{result['label']}{suffix}{chosen}"
             many = several_avs(per_length)
             if result.get("trivial"):
-                trivial[many].append((label, returns))
+                trivial[many].append((label, returns, per_eval_seed(per_length, lengths, "return")))
             entries_out.append((result, label, per_length, returns, many))
     for result, label, per_length, returns, many in entries_out:
         n = len(per_length[lengths[0]])
@@ -261,6 +304,11 @@ def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
             cells.append("—" if value is None else f"{value:.2f}")
         collisions = sum(r.get("collisions", 0) for r in runs_of(per_length))
         cells.append(f"{collisions:.0f}")
-        cells.append(against_trivial(returns, trivial[many]) if result.get("kind") == "learner" else "")
+        if result.get("kind") == "learner":
+            best = best_trivial(trivial[many])
+            cells.append(against_trivial(returns, best))
+            cells.append(paired_against_trivial(per_eval_seed(per_length, lengths, "return"), best))
+        else:
+            cells.extend(["", ""])
         lines.append("| " + " | ".join(cells) + " |")
     return [*lines, ""]
