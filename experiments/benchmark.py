@@ -2,6 +2,7 @@
 
     python -m experiments.benchmark env=ring                     # conf/benchmark/ring.yaml
     python -m experiments.benchmark env=ring hydra.run.dir=DIR   # rerun into DIR: finished runs are reused
+    python -m experiments.benchmark env=ring hydra.run.dir=DIR study.report_only=true   # its report, rewritten
 
 Which benchmark runs, and its parameters (``study.*``), come from conf/benchmark/<env>.yaml; it
 is the module that names (``experiments/studies/``), run as ``experiments.table`` runs a study.

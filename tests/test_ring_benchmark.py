@@ -192,7 +192,7 @@ def test_every_shipped_benchmark_passes_its_own_checks(env):
 
 def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     rows = (
-        "{fs:{label:FS,name:follower_stopper},oracle:{label:FS oracle,kind:follower_stopper_oracle},"
+        "{follower_stopper:{label:FS,name:follower_stopper},oracle:{label:FS oracle,kind:follower_stopper_oracle},"
         "c:{label:best constant,kind:constant},u:{label:PPO untrained,kind:untrained,name:ppo,init_seeds:[0,1]},"
         "c3:{label:3 AVs constant,kind:constant,env:ring_multi},"
         "co3:{label:3 AVs offset,kind:constant,env:ring_multi,"
@@ -239,6 +239,27 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     assert set(rows_json["cr"]["selection_returns"]) == {"-0.1", "0"}  # the row's own constants, not the study's
     # an offset of 0 on the rule drives as the catch-up gain 0.75
     assert rows_json["cr"]["selection_returns"]["0"] == pytest.approx(sweep["0.75"], rel=1e-9)
+
+    # The report again from results.json alone, running nothing: the same text, then without a removed row
+    for name in ("results.md", "lengths.png", "headway.png"):
+        (tmp_path / name).unlink()
+    again = run_cli("experiments.benchmark", "env=ring", "study.report_only=true", f"hydra.run.dir={tmp_path}")
+    assert again.returncode == 0, again.stderr
+    assert "running nothing" in again.stdout and " at 230 m: " not in again.stdout  # no episode's progress line
+    assert (tmp_path / "results.md").read_text() == text
+    assert (tmp_path / "lengths.png").exists() and (tmp_path / "headway.png").exists()
+    # a row of the shipped config, so that Hydra can remove it
+    drop = "~study.rows.follower_stopper"
+    fewer = run_cli("experiments.benchmark", "env=ring", "study.report_only=true", drop, f"hydra.run.dir={tmp_path}")
+    assert fewer.returncode == 0, fewer.stderr
+    report = (tmp_path / "results.md").read_text()
+    assert "| FS | " not in report and "| FS oracle [U" in report
+
+
+def test_report_only_without_a_results_json_is_refused_in_one_line(run_cli, tmp_path):
+    result = run_cli("experiments.benchmark", "env=ring", "study.report_only=true", f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 2 and result.stderr.strip().count("\n") == 0, result.stderr
+    assert result.stderr.startswith("error: study.report_only") and "results.json" in result.stderr
 
 
 def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of_the_same_settings(run_cli, tmp_path):

@@ -2,6 +2,7 @@
 
     python -m experiments.benchmark env=ring                       # conf/benchmark/ring.yaml
     python -m experiments.benchmark env=ring hydra.run.dir=DIR     # rerun into DIR: finished runs are reused
+    python -m experiments.benchmark env=ring hydra.run.dir=DIR study.report_only=true  # DIR's report again
 
 Every row is scored on the evaluation protocol (IDM for ``protocol.override_s``, then the row's
 policy for ``protocol.control_s``) at each length in ``study.lengths``, on ``study.eval_seeds``,
@@ -35,12 +36,12 @@ sets each learned row against the best trivial row with as many AVs, by their in
 on the evaluation seeds, then a table per metric: the
 ``ring_benchmark_report`` module), DIR/results.json, DIR/lengths.png (saturated velocity, speed std
 and fuel against length, the equilibrium drawn in) and DIR/headway.png (the AVs' time headway
-against time at ``study.headway_length``).
+against time at ``study.headway_length``). ``study.report_only=true`` writes them again from
+DIR/results.json, running nothing, for the rows the command keeps.
 """
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -53,8 +54,18 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from controllers import equilibrium_speed
 from controllers.errors import ConfigError
 from experiments import configs, learned, subprocess_train
+from experiments.cli import user_overrides
 from experiments.schema import ProtocolSchema, typed
-from experiments.studies.ring_benchmark_report import METRICS, plot_headway, plot_lengths, summary_lines, table_lines
+from experiments.studies.ring_benchmark_report import (
+    METRICS,
+    Headways,
+    load_results,
+    plot_headway,
+    plot_lengths,
+    save_results,
+    summary_lines,
+    table_lines,
+)
 from experiments.tasks.ring import RingTask, env_idm_params
 from experiments.tasks.ring_describe import action_text, training_text
 from experiments.tasks.ring_protocol import av_time_headways
@@ -92,6 +103,9 @@ class RingBenchmarkSchema:
     oracle_fractions: list[float] = field(default_factory=lambda: [0.85, 0.9, 0.95, 1.0])
     headway_length: float = 260.0
     parallel: int = 1  # training runs at once (Hydra's joblib launcher)
+    # rewrite DIR's report (results.md and the figures) from DIR/results.json, running nothing: a report
+    # changed since the run, or the same runs with other rows left out (~study.rows.NAME)
+    report_only: bool = False
     protocol: ProtocolSchema = field(default_factory=ProtocolSchema)
     rows: dict[str, BenchmarkRowSchema] = field(default_factory=dict)
 
@@ -380,13 +394,16 @@ class Benchmark:
             "learner": self.learner_row,
         }[row.kind]
         trivial = row.kind in TRIVIAL_KINDS or (row.kind == "controller" and row.name in TRIVIAL_CONTROLLERS)
+        drawn_before = set(self.headways)
+        made = make(key, row)
         return {
             "label": row.label,
             "kind": row.kind,
             "env": row.env,
             "trivial": trivial,
             "note": self.note(row),
-            **make(key, row),
+            "headway_labels": [label for label in self.headways if label not in drawn_before],
+            **made,
         }
 
     def note(self, row: Any) -> str:
@@ -407,13 +424,7 @@ def summary(runs: list[dict]) -> str:
     )
 
 
-def run(table: DictConfig, folder: Path) -> None:
-    cfg = typed(table.study, RingBenchmarkSchema, "study")
-    bench = Benchmark(cfg, folder)
-    results = {}
-    for key, row in cfg.rows.items():
-        bench.log(f"row {key}: {row.label}")
-        results[key] = bench.row(key, row)
+def report_text(cfg: RingBenchmarkSchema, results: dict[str, Any], total_s: float | None) -> str:
     lengths = list(cfg.lengths)
     lines = [
         f"The tmarl ring benchmark: 22 vehicles, IDM humans with noise; env.failsafe={cfg.failsafe}; protocol: IDM "
@@ -426,15 +437,62 @@ def run(table: DictConfig, folder: Path) -> None:
     lines += summary_lines(results, lengths)
     for metric, title, spec in METRICS:
         lines += table_lines(results, lengths, metric, title, spec)
-    total = time.perf_counter() - bench.started
-    lines.append(f"Total wall time: {total:.0f} s.")
-    text = "\n".join(lines) + "\n"
+    lines.append("Total wall time: not recorded." if total_s is None else f"Total wall time: {total_s:.0f} s.")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(
+    folder: Path,
+    cfg: RingBenchmarkSchema,
+    results: dict[str, Any],
+    headways: Headways,
+    floor: float | None,
+    total_s: float | None,
+) -> list[str]:
+    """DIR/results.md (printed too), DIR/lengths.png and, where there are traces, DIR/headway.png: the
+    names written."""
+    text = report_text(cfg, results, total_s)
     print(text)
     (folder / "results.md").write_text(text)
-    (folder / "results.json").write_text(
-        json.dumps({"config": OmegaConf.to_container(table.study), "rows": results}, indent=1, default=str) + "\n"
-    )
-    plot_lengths(results, lengths, folder / "lengths.png")
+    plot_lengths(results, list(cfg.lengths), folder / "lengths.png")
+    if not headways:  # a results.json written before it kept the traces
+        return ["results.md", "lengths.png"]
+    plot_headway(headways, cfg.headway_length, folder / "headway.png", floor)
+    return ["results.md", "lengths.png", "headway.png"]
+
+
+def rewrite_report(folder: Path) -> None:
+    """``study.report_only``: the report of DIR/results.json, less the rows this command removes
+    (``~study.rows.NAME``), under the study config the runs were scored with."""
+    path = folder / "results.json"
+    if not path.exists():
+        raise ConfigError("study.report_only", f"needs {path} from an earlier run of the benchmark into hydra.run.dir")
+    config, results, headways, floor, total_s = load_results(path)
+    cfg = typed(OmegaConf.create(config), RingBenchmarkSchema, "study")
+    removed = {o.removeprefix("~study.rows.").split("=")[0] for o in user_overrides() if o.startswith("~study.rows.")}
+    results = {key: result for key, result in results.items() if key not in removed}
+    if not results:
+        raise ConfigError("study.rows", f"leaves none of the rows of {path}")
+    # a results.json written before each row recorded its traces keeps them all
+    if all("headway_labels" in result for result in results.values()):
+        drawn = {label for result in results.values() for label in result["headway_labels"]}
+        headways = {label: h for label, h in headways.items() if label in drawn}
+    written = write_report(folder, cfg, results, headways, floor, total_s)
+    print(f"rewrote {', '.join(written)} in {folder} from {path} ({len(results)} rows), running nothing")
+
+
+def run(table: DictConfig, folder: Path) -> None:
+    cfg = typed(table.study, RingBenchmarkSchema, "study")
+    if cfg.report_only:
+        rewrite_report(folder)
+        return
+    bench = Benchmark(cfg, folder)
+    results = {}
+    for key, row in cfg.rows.items():
+        bench.log(f"row {key}: {row.label}")
+        results[key] = bench.row(key, row)
+    total = time.perf_counter() - bench.started
     floor = float(table.env.av_min_time_headway) if cfg.failsafe == "time_headway" else None
-    plot_headway(bench.headways, cfg.headway_length, folder / "headway.png", floor)
-    bench.log(f"wrote {folder}/results.md, results.json, lengths.png, headway.png; total {total:.0f} s")
+    save_results(folder / "results.json", OmegaConf.to_container(table.study), results, bench.headways, floor, total)
+    written = write_report(folder, cfg, results, bench.headways, floor, total)
+    bench.log(f"wrote results.json, {', '.join(written)} in {folder}; total {total:.0f} s")

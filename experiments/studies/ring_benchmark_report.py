@@ -8,6 +8,7 @@ for a controller, a training seed's runs over the evaluation seeds for a learner
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -312,3 +313,47 @@ def summary_lines(results: dict[str, Any], lengths: list[float]) -> list[str]:
             cells.extend(["", ""])
         lines.append("| " + " | ".join(cells) + " |")
     return [*lines, ""]
+
+
+Headways = dict[str, tuple[np.ndarray, np.ndarray]]  # a row's label: (times, its AVs' time headway)
+
+
+def save_results(
+    path: Path, config: dict[str, Any], rows: dict[str, Any], headways: Headways, floor: float | None, total_s: float
+) -> None:
+    """DIR/results.json: the study's config, every row's runs, and what the figures and the last line need,
+    so that ``load_results`` gives the report back without running anything."""
+    payload = {
+        "config": config,
+        "rows": rows,
+        "headways": {label: [times.tolist(), values.tolist()] for label, (times, values) in headways.items()},
+        "av_min_time_headway": floor,
+        "total_s": total_s,
+    }
+    path.write_text(json.dumps(payload, indent=1, default=str) + "\n")
+
+
+def _by_length(per_length: dict[str, Any]) -> dict[float, Any]:
+    return {float(length): units for length, units in per_length.items()}
+
+
+def load_results(path: Path) -> tuple[dict[str, Any], dict[str, Any], Headways, float | None, float | None]:
+    """``save_results``'s file back: (config, rows, headways, fail-safe floor, total seconds), with the
+    lengths, initialisations and training seeds that JSON keeps as strings as numbers again."""
+    payload = json.loads(path.read_text())
+    rows = payload["rows"]
+    for result in rows.values():
+        if "per_length" in result:
+            result["per_length"] = _by_length(result["per_length"])
+        if "per_init" in result:
+            result["per_init"] = {int(init): _by_length(runs) for init, runs in result["per_init"].items()}
+        if "checkpoints" in result:
+            result["checkpoints"] = {
+                which: {int(seed): _by_length(runs) for seed, runs in per_seed.items()}
+                for which, per_seed in result["checkpoints"].items()
+            }
+    headways = {
+        label: (np.asarray(times, dtype=float), np.asarray(values, dtype=float))
+        for label, (times, values) in payload.get("headways", {}).items()
+    }
+    return payload["config"], rows, headways, payload.get("av_min_time_headway"), payload.get("total_s")

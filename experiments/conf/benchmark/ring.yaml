@@ -15,6 +15,7 @@ constant_gains: [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0]  # m/s, constant rows
                                                           # those rows raise env.max_catch_up_gain to 4 for it
 oracle_fractions: [0.85, 0.9, 0.95, 1.0]
 headway_length: 260
+report_only: false  # true: DIR's report again from DIR/results.json (hydra.run.dir=DIR), running nothing
 protocol:
   override_s: 300.0
   control_s: 300.0
