@@ -8,8 +8,10 @@ matching what the algorithm needs (``marl.LEARNERS``) with what the task's confi
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
+from hydra import compose
 from omegaconf import DictConfig, OmegaConf
 
 from controllers import Policy
@@ -19,6 +21,26 @@ from experiments.cli import user_overrides
 from experiments.schema import ProtocolSchema, refuse_non_finite
 from experiments.tasks import Task
 from marl import LEARNERS, caps
+
+Compose = Callable[[str, list[str]], DictConfig]  # (config name, overrides) -> the composed config
+
+
+def plain_compose(config_name: str, overrides: list[str]) -> DictConfig:
+    return compose(config_name, overrides=overrides)
+
+
+def memoised_compose() -> Compose:
+    """Hydra's compose, once per distinct call. A study's check composes the same configs for many rows,
+    and each compose takes about 0.15 s. What it returns is shared between callers: read it, never write it."""
+    seen: dict[tuple[str, tuple[str, ...]], DictConfig] = {}
+
+    def composed(config_name: str, overrides: list[str]) -> DictConfig:
+        key = (config_name, tuple(overrides))
+        if key not in seen:
+            seen[key] = compose(config_name, overrides=list(overrides))
+        return seen[key]
+
+    return composed
 
 
 def seeds(values: Any, key: str) -> list[int]:

@@ -248,6 +248,7 @@ def test_multi_agent_learner_trains_on_consensus(run_cli, tmp_path):
         "env=consensus",
         "algo=shared_ppo",
         "frames=400",
+        "env.max_steps=300",  # 30 s episodes: the metrics' keys are checked, not the robots' success
         "algo.frames_per_batch=200",
         "algo.minibatch_size=100",
         "eval_seeds=[0]",

@@ -42,6 +42,7 @@ DIR/results.json, running nothing, for the rows the command keeps.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -181,12 +182,15 @@ def train_overrides(row: Any, cfg: Any) -> list[str]:
     return [f"algo={row.name}", *env_overrides(row, cfg), f"frames={row.frames}", *row.overrides]
 
 
-def controller_node(name: str, overrides: list[str]) -> Any:
-    return compose("evaluate", overrides=[f"controller={name}", *overrides]).controller
+def controller_node(name: str, overrides: list[str], composer: configs.Compose = configs.plain_compose) -> Any:
+    return composer("evaluate", [f"controller={name}", *overrides]).controller
 
 
 def check(table: DictConfig) -> None:
     cfg = typed(table.study, RingBenchmarkSchema, "study")
+    if cfg.report_only:  # the report is of DIR/results.json, under the config its runs were scored with
+        return
+    composed = configs.memoised_compose()
     for key in ("eval_seeds", "selection_seeds"):
         configs.seeds(getattr(cfg, key), f"study.{key}")
     check_train_seeds(cfg.train_seeds, cfg, "study.train_seeds")
@@ -204,7 +208,7 @@ def check(table: DictConfig) -> None:
         if row.kind not in KINDS:
             raise ConfigError(f"{key}.kind", f"must be one of {', '.join(KINDS)} (got {row.kind!r})")
         with_algo = [f"algo={row.name}", *row.overrides] if row.kind == "untrained" and row.name in LEARNERS else []
-        task, env = configs.env_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).env)
+        task, env = configs.env_config(composed("train", [*with_algo, *env_overrides(row, cfg)]).env)
         if not isinstance(task, RingTask):
             raise ConfigError(f"{key}.env", f"the benchmark is on the ring (got {row.env})")
         for length in cfg.lengths:
@@ -213,26 +217,29 @@ def check(table: DictConfig) -> None:
             except ConfigError as error:
                 raise ConfigError("study.lengths", str(error)) from None
         if row.kind == "controller":
-            configs.controller_config(controller_node(row.name, list(row.overrides)), task, env, key=f"{key}.name")
+            node = controller_node(row.name, list(row.overrides), composed)
+            configs.controller_config(node, task, env, key=f"{key}.name")
         if row.kind == "constant":
             sweep = constant_sweep(env, cfg, row, name)
             if not sweep.values:
                 raise ConfigError(sweep.key, "needs at least one value")
-            for controller, overrides in sweep.candidates():
-                configs.controller_config(controller_node(controller, overrides), task, env, key=sweep.key)
+            base = controller_node(sweep.controller, [], composed)
+            for value in sweep.values:  # as its override sets it, without composing each value again
+                node = OmegaConf.merge(base, {sweep.parameter: value})
+                configs.controller_config(node, task, env, key=sweep.key)
         if row.kind in ("untrained", "learner") and row.name not in LEARNERS:
             raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
         if row.kind == "untrained":
-            node = controller_node("untrained", [f"controller.algo={row.name}"])
+            node = copy.deepcopy(controller_node("untrained", [f"controller.algo={row.name}"], composed))
             node.overrides = list(row.overrides)
             configs.controller_config(node, task, env, key=f"{key}.name")
-            configs.algo_config(compose("train", overrides=[*with_algo, *env_overrides(row, cfg)]).algo, task, env)
+            configs.algo_config(composed("train", [*with_algo, *env_overrides(row, cfg)]).algo, task, env)
         if row.kind == "learner":
             if row.frames < 1:
                 raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
             if row.train_seeds is not None:
                 check_train_seeds(row.train_seeds, cfg, f"{key}.train_seeds")
-            train_cfg = compose("train", overrides=train_overrides(row, cfg))
+            train_cfg = composed("train", train_overrides(row, cfg))
             task, env = configs.env_config(train_cfg.env)
             configs.algo_config(train_cfg.algo, task, env)
 

@@ -97,6 +97,7 @@ def check(table: DictConfig) -> None:
         raise ConfigError("study.checkpoint", f"must be one of {', '.join(CHECKPOINTS)} (got {cfg.checkpoint!r})")
     if not cfg.rows:
         raise ConfigError("study.rows", "needs at least one row")
+    composed = configs.memoised_compose()
     for name, row in cfg.rows.items():
         key = f"study.rows.{name}"
         if row.kind not in KINDS:
@@ -106,16 +107,16 @@ def check(table: DictConfig) -> None:
                 raise ConfigError(f"{key}.name", f"must be a learner, one of {', '.join(LEARNERS)} (got {row.name!r})")
             if row.frames < 1:
                 raise ConfigError(f"{key}.frames", f"must be >= 1 (got {row.frames})")
-            train_cfg = compose("train", overrides=train_overrides(row, cfg))
+            train_cfg = composed("train", train_overrides(row, cfg))
             task, env = configs.env_config(train_cfg.env)
             configs.algo_config(train_cfg.algo, task, env)
             configs.collector_config(train_cfg.collector)
         else:
-            task, env = configs.env_config(compose("train", overrides=[f"env={row.env}", *cfg.env_overrides]).env)
+            task, env = configs.env_config(composed("train", [f"env={row.env}", *cfg.env_overrides]).env)
             if not isinstance(task, RingTask):
                 raise ConfigError(f"{key}.env", f"the table is on the ring protocol (got {row.env})")
             if row.kind == "controller":
-                node = compose("evaluate", overrides=[f"controller={row.name}", *row.overrides]).controller
+                node = composed("evaluate", [f"controller={row.name}", *row.overrides]).controller
                 configs.controller_config(node, task, env, key=f"{key}.name")
     configs.protocol_config(OmegaConf.structured(cfg.protocol), key="study.protocol")
 
