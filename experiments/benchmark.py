@@ -10,6 +10,8 @@ is the module that names (``experiments/studies/``), run as ``experiments.table`
 
 from __future__ import annotations
 
+import sys
+
 from omegaconf import DictConfig
 
 from controllers.errors import ConfigError
@@ -32,7 +34,17 @@ def job(cfg: DictConfig) -> None:
     study(cfg).run(cfg, output_dir())
 
 
+TRUE = ("true", "yes", "on", "1")  # what OmegaConf reads as a true bool
+
+
+def rewrites_report(args: list[str]) -> bool:
+    """Whether the command line asks for ``study.report_only=true``."""
+    return any(a.partition("=")[0] == "study.report_only" and a.partition("=")[2].lower() in TRUE for a in args)
+
+
 def main() -> None:
+    if rewrites_report(sys.argv[1:]):  # DIR/.hydra keeps the config its runs were made with
+        sys.argv.append("hydra.output_subdir=null")
     run("benchmark", check, job, configs.schemas())
 
 

@@ -243,6 +243,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     # The report again from results.json alone, running nothing: the same text, then without a removed row
     for name in ("results.md", "lengths.png", "headway.png"):
         (tmp_path / name).unlink()
+    run_overrides = (tmp_path / ".hydra" / "overrides.yaml").read_text()
     again = run_cli("experiments.benchmark", "env=ring", "study.report_only=true", f"hydra.run.dir={tmp_path}")
     assert again.returncode == 0, again.stderr
     assert "running nothing" in again.stdout and " at 230 m: " not in again.stdout  # no episode's progress line
@@ -254,6 +255,7 @@ def test_benchmark_scores_every_kind_of_row_at_every_length(run_cli, tmp_path):
     assert fewer.returncode == 0, fewer.stderr
     report = (tmp_path / "results.md").read_text()
     assert "| FS | " not in report and "| FS oracle [U" in report
+    assert (tmp_path / ".hydra" / "overrides.yaml").read_text() == run_overrides  # the runs' config, kept
 
 
 def test_report_only_without_a_results_json_is_refused_in_one_line(run_cli, tmp_path):
