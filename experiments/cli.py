@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import re
+import signal
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -129,6 +130,8 @@ def run(config_name: str, check: Check, job: Callable[[DictConfig], object], sch
     ``job`` returns is the run's objective for a Hydra sweeper (Optuna's, say)."""
     schema.register(*schemas)
     logging.getLogger("torchrl").setLevel(logging.WARNING)
+    # SIGTERM unwinds as an exit, so that cleanup runs: subprocess_train stops the runs it launched
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     problem = refusal(config_name, check, sys.argv[1:])
     if problem:
         print(f"error: {problem}", file=sys.stderr)

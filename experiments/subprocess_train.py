@@ -7,6 +7,8 @@ configuration are one Hydra sweep (``experiments.train -m seed=...``) on Hydra's
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -87,9 +89,9 @@ def train(folder: Path, overrides: list[str], label: str) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     command = [sys.executable, "-m", "experiments.train", *overrides, "progress=false", f"hydra.run.dir={folder}"]
     with open(folder / "train.log", "w") as log:
-        done = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, check=False)
-    if done.returncode != 0:
-        _fail(folder / "train.log", label, done.returncode)
+        code = run_as_group(command, log)
+    if code != 0:
+        _fail(folder / "train.log", label, code)
 
 
 def sweep(folder: Path, overrides: list[str], seeds: list[int], n_jobs: int, label: str) -> list[int]:
@@ -115,7 +117,37 @@ def sweep(folder: Path, overrides: list[str], seeds: list[int], n_jobs: int, lab
         "progress=false",
     ]
     with open(folder / "sweep.log", "a") as log:
-        done = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, check=False)
-    if done.returncode != 0 or not all(is_finished(folder / f"seed{seed}") for seed in todo):
-        _fail(folder / "sweep.log", label, done.returncode)
+        code = run_as_group(command, log)
+    if code != 0 or not all(is_finished(folder / f"seed{seed}") for seed in todo):
+        _fail(folder / "sweep.log", label, code)
     return todo
+
+
+def run_as_group(command: list[str], log: Any) -> int:
+    """``command``'s exit status, its output into ``log``. It runs as its own process group, which goes
+    when this process is stopped: a run's joblib workers and collector processes would otherwise go on
+    training, orphaned, after the benchmark that launched them was killed.
+
+    Ctrl-C is passed on, so that each run saves its checkpoint and exits (a second Ctrl-C kills the
+    group); anything else that ends this process (SIGTERM, through ``experiments.cli``) kills it."""
+    child = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, process_group=0)
+    try:
+        return child.wait()
+    except KeyboardInterrupt:
+        try:
+            os.killpg(child.pid, signal.SIGINT)
+            child.wait()
+        finally:
+            _kill_group(child)
+        raise
+    except BaseException:
+        _kill_group(child)
+        raise
+
+
+def _kill_group(child: subprocess.Popen) -> None:
+    try:
+        os.killpg(child.pid, signal.SIGKILL)
+    except ProcessLookupError:  # the group is gone already
+        return
+    child.wait()
