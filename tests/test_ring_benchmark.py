@@ -10,7 +10,7 @@ from omegaconf import OmegaConf
 
 from controllers import ConstantAccel, FollowerStopper, IDMController, IDMParams
 from experiments import benchmark, cli, configs, schema
-from experiments.studies.ring_benchmark_report import summary_lines
+from experiments.studies.ring_benchmark_report import save_results, summary_lines
 from experiments.table import STUDIES
 from experiments.tasks.ring_describe import training_text
 from experiments.tasks.ring_protocol import av_time_headways, protocol_overrides, ring_metrics, run_episode
@@ -262,6 +262,18 @@ def test_report_only_without_a_results_json_is_refused_in_one_line(run_cli, tmp_
     result = run_cli("experiments.benchmark", "env=ring", "study.report_only=true", f"hydra.run.dir={tmp_path}")
     assert result.returncode == 2 and result.stderr.strip().count("\n") == 0, result.stderr
     assert result.stderr.startswith("error: study.report_only") and "results.json" in result.stderr
+
+
+def test_report_only_that_removes_every_row_is_refused_in_one_line(run_cli, tmp_path):
+    schema.register(*configs.schemas())
+    with initialize_config_module("experiments.conf", version_base="1.3"):
+        study_config = OmegaConf.to_container(compose("benchmark", overrides=["env=ring"]).study)
+    save_results(tmp_path / "results.json", study_config, {"idm": {"label": "IDM only"}}, {}, None, 1.0)
+    result = run_cli(
+        "experiments.benchmark", "env=ring", "study.report_only=true", "~study.rows", f"hydra.run.dir={tmp_path}"
+    )
+    assert result.returncode == 2 and result.stderr.strip().count("\n") == 0, result.stderr
+    assert result.stderr.startswith("error: study.rows: leaves none of the rows")
 
 
 def test_a_learner_row_chooses_best_pt_over_the_lengths_and_reuses_only_a_run_of_the_same_settings(run_cli, tmp_path):

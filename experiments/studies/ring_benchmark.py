@@ -476,7 +476,10 @@ def rewrite_report(folder: Path) -> None:
         raise ConfigError("study.report_only", f"needs {path} from an earlier run of the benchmark into hydra.run.dir")
     config, results, headways, floor, total_s = load_results(path)
     cfg = typed(OmegaConf.create(config), RingBenchmarkSchema, "study")
-    removed = {o.removeprefix("~study.rows.").split("=")[0] for o in user_overrides() if o.startswith("~study.rows.")}
+    overrides = user_overrides()
+    removed = {o.removeprefix("~study.rows.").split("=")[0] for o in overrides if o.startswith("~study.rows.")}
+    if any(o.split("=")[0] == "~study.rows" for o in overrides):
+        removed = set(results)
     results = {key: result for key, result in results.items() if key not in removed}
     if not results:
         raise ConfigError("study.rows", f"leaves none of the rows of {path}")
