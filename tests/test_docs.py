@@ -26,6 +26,36 @@ def repo_paths(text: str) -> list[str]:
     return out
 
 
+def anchors(path: Path) -> set[str]:
+    """The ids GitHub gives a Markdown file's headings: lower case, punctuation dropped, spaces to
+    hyphens, and -1, -2, ... on a repeated heading. Headings inside code blocks are not headings."""
+    found: set[str] = set()
+    counts: dict[str, int] = {}
+    in_code = False
+    for line in path.read_text().splitlines():
+        if line.startswith("```"):
+            in_code = not in_code
+        heading = re.match(r"#{1,6} (.*)", line)
+        if heading and not in_code:
+            base = re.sub(r"[^\w\- ]", "", heading.group(1).strip().lower()).replace(" ", "-")
+            found.add(base if base not in counts else f"{base}-{counts[base]}")
+            counts[base] = counts.get(base, 0) + 1
+    return found
+
+
+def test_every_anchor_a_doc_links_to_is_a_heading_there():
+    broken = []
+    for doc in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]:
+        for target in LINK.findall(doc.read_text()):
+            if target.startswith(("http://", "https://", "mailto:")) or "#" not in target:
+                continue
+            name, anchor = target.split("#", 1)
+            page = doc if not name else doc.parent / name
+            if page.suffix == ".md" and page.exists() and anchor not in anchors(page):
+                broken.append(f"{doc.relative_to(ROOT)}: {target}")
+    assert not broken, broken
+
+
 def test_the_readme_is_at_most_about_200_lines():
     assert len((ROOT / "README.md").read_text().splitlines()) <= 200
 
