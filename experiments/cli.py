@@ -123,6 +123,11 @@ def output_dir() -> Path:
     return Path(HydraConfig.get().runtime.output_dir)
 
 
+def exit_on_sigterm() -> None:
+    """SIGTERM unwinds as an exit, so that cleanup runs: subprocess_train stops the runs it launched."""
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+
+
 def run(config_name: str, check: Check, job: Callable[[DictConfig], object], schemas: Schemas) -> None:
     """Entry point body: pre-check, then ``job(cfg)`` inside Hydra's run dir.
 
@@ -130,8 +135,7 @@ def run(config_name: str, check: Check, job: Callable[[DictConfig], object], sch
     ``job`` returns is the run's objective for a Hydra sweeper (Optuna's, say)."""
     schema.register(*schemas)
     logging.getLogger("torchrl").setLevel(logging.WARNING)
-    # SIGTERM unwinds as an exit, so that cleanup runs: subprocess_train stops the runs it launched
-    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    exit_on_sigterm()
     problem = refusal(config_name, check, sys.argv[1:])
     if problem:
         print(f"error: {problem}", file=sys.stderr)

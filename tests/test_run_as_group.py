@@ -13,9 +13,10 @@ import pytest
 
 # the launcher: experiments.cli's SIGTERM handling, then a run that starts a grandchild and waits on it
 LAUNCHER = """
-import signal, sys
+import sys
+from experiments.cli import exit_on_sigterm
 from experiments.subprocess_train import run_as_group
-signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+exit_on_sigterm()
 grandchild = "import subprocess, sys; p = subprocess.Popen(['sleep', '300']); print(p.pid, flush=True); p.wait()"
 with open(sys.argv[1], "w") as log:
     run_as_group([sys.executable, "-c", grandchild], log)
