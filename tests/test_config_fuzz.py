@@ -13,14 +13,13 @@ import importlib
 import io
 from collections.abc import Iterator
 
+import pytest
 from hydra import compose, initialize_config_module
 from omegaconf import DictConfig, ListConfig
 
 from experiments import cli, configs, schema, tasks
 from experiments.table import STUDIES
 from marl import LEARNERS
-
-ENTRY_POINTS = ("train", "evaluate", "bench", "bench_train", "table", "curves", "compare")
 
 
 def leaves(node: DictConfig, prefix: str = "") -> Iterator[tuple[str, str, list]]:
@@ -79,23 +78,41 @@ def wanted(key: str, prefixes: tuple[str, ...]) -> bool:
     return any(key.startswith(p) for p in prefixes if p) or ("" in prefixes and "." not in key)
 
 
-def test_every_numeric_key_refuses_a_bad_value_in_one_line():
+def fuzz_jobs() -> list[tuple[str, list[str], list[tuple[str, str, list]]]]:
+    """(entry point, base overrides, its fuzzed keys) of every combination that has a numeric key."""
     schema.register(*configs.schemas())
-    checks = {name: importlib.import_module(f"experiments.{name}").check for name in ENTRY_POINTS}
     jobs = []
     with initialize_config_module("experiments.conf", version_base="1.3"):
         for entry, base, prefixes in combinations():
             keys = [leaf for leaf in leaves(compose(entry, overrides=base)) if wanted(leaf[0], prefixes)]
-            jobs.append((entry, base, keys))
-    accepted, tried, keys = [], 0, set()
-    for entry, base, found in jobs:
-        for key, kind, value in found:
-            keys.add((entry, key))
-            for bad in bad_values(kind, value):
-                tried += 1
-                with contextlib.redirect_stdout(io.StringIO()):
-                    problem = cli.precheck(entry, [*base, f"{key}={bad}"], checks[entry])
-                if problem is None or "\n" in problem or not problem.strip():
-                    accepted.append(f"{entry} {' '.join(base)} {key}={bad}: {problem!r}")
-    print(f"{len(keys)} numeric keys, {tried} bad values refused")
-    assert len(keys) > 150 and not accepted, "\n".join(accepted)
+            if keys:
+                jobs.append((entry, base, keys))
+    return jobs
+
+
+# Composed at collection, so that each combination is its own test and xdist spreads them out.
+JOBS = fuzz_jobs()
+
+
+def test_the_fuzz_reaches_every_numeric_key():
+    keys = {(entry, key) for entry, _, found in JOBS for key, _, _ in found}
+    assert len(keys) > 150, f"only {len(keys)} numeric keys found"
+
+
+JOB_IDS = [f"{entry}:{' '.join(base) or '-'}" for entry, base, _ in JOBS]
+
+
+@pytest.mark.parametrize(("entry", "base", "found"), JOBS, ids=JOB_IDS)
+def test_every_numeric_key_refuses_a_bad_value_in_one_line(
+    entry: str, base: list[str], found: list[tuple[str, str, list]]
+):
+    schema.register(*configs.schemas())
+    check = importlib.import_module(f"experiments.{entry}").check
+    accepted = []
+    for key, kind, value in found:
+        for bad in bad_values(kind, value):
+            with contextlib.redirect_stdout(io.StringIO()):
+                problem = cli.precheck(entry, [*base, f"{key}={bad}"], check)
+            if problem is None or "\n" in problem or not problem.strip():
+                accepted.append(f"{entry} {' '.join(base)} {key}={bad}: {problem!r}")
+    assert not accepted, "\n".join(accepted)
