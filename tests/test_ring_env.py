@@ -465,3 +465,32 @@ def test_training_envs_ask_for_no_info_and_the_cli_keeps_it_on(assert_refused_in
     env.close()
     overrides = ["env=ring", "controller=idm", "env.step_info=false"]
     assert_refused_in_one_line("experiments.evaluate", overrides, "error: env.step_info", tmp_path / "run")
+
+
+def test_the_speed_spread_is_the_avs_exponentially_weighted_speed_std_over_its_average_window():
+    kwargs = {"observe_speed_average_s": 5.0, "warmup_s": 30.0, "horizon_s": 40.0, "action_repeat": 1}
+    plain, spread = RingEnv(**kwargs), RingEnv(observe_speed_spread=True, **kwargs)
+    try:
+        assert spread.observation_space.shape == (plain.observation_space.shape[0] + 1,)
+        (obs_p, _), (obs_s, info) = plain.reset(seed=2), spread.reset(seed=2)
+        speeds, rate = [info["speed"]], 0.1 / 5.0
+        assert obs_s[-1] == 0.0 and np.array_equal(obs_s[:-1], obs_p)
+        for k in range(200):  # a square wave of accelerations swings the AV's speed
+            accel = np.array([1.0 if (k // 25) % 2 == 0 else -1.0], np.float32)
+            (obs_p, *_), (obs_s, *_, info) = plain.step(accel), spread.step(accel)
+            speeds.append(info["speed"])
+            n = len(speeds) - 1  # the weights of an exponential average started at the first speed
+            weights = np.array([(1 - rate) ** n] + [rate * (1 - rate) ** (n - i) for i in range(1, n + 1)])
+            mean = weights @ np.array(speeds)
+            std = np.sqrt(weights @ (np.array(speeds) - mean) ** 2)
+            assert obs_s[-1] * 15.0 == pytest.approx(std, abs=1e-4)
+            assert np.array_equal(obs_s[:-1], obs_p)  # the spread only adds a feature
+        assert obs_s[-1] * 15.0 > 0.3
+    finally:
+        plain.close()
+        spread.close()
+
+
+def test_a_speed_spread_without_an_average_window_is_refused():
+    with pytest.raises(ConfigError, match="observe_speed_spread: needs env.observe_speed_average_s > 0 s"):
+        RingEnv(observe_speed_spread=True)

@@ -81,6 +81,10 @@ class RingConfig:
     # controlled time (scaled as the speeds are). PI with saturation drives on such a memory;
     # without it a policy sees only the present, and cannot tell a wave's trough from the mean.
     observe_speed_average_s: float = 0.0
+    # add each AV's own speed spread: the standard deviation of its speed, weighted exponentially
+    # over the same observe_speed_average_s (scaled as the speeds are). The average alone cannot
+    # tell a settled ring from one that still oscillates, where a steeper catch-up feeds the wave.
+    observe_speed_spread: bool = False
     # add the fraction of the controlled phase already driven (0 at reset, 1 at the horizon) to each
     # AV's observation. The return sums a fixed horizon, so a state's value depends on the time
     # left, and without the clock a policy cannot tell the first seconds of control from the last.
@@ -148,6 +152,12 @@ def validate(cfg: RingConfig) -> None:
         raise ConfigError(
             "observe_speed_average_s",
             f"must be > 0 s with action={cfg.action}: the command is that average + the action "
+            f"(got {cfg.observe_speed_average_s})",
+        )
+    if cfg.observe_speed_spread and not cfg.observe_speed_average_s > 0:
+        raise ConfigError(
+            "observe_speed_spread",
+            f"needs env.observe_speed_average_s > 0 s, the window it is weighted over "
             f"(got {cfg.observe_speed_average_s})",
         )
     for key in ("max_speed_command", "max_speed_offset", "max_catch_up_gain", "speed_tracking_s"):

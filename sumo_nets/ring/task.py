@@ -30,14 +30,17 @@ def observe(
     av_lengths: Sequence[float],
     speed_averages: np.ndarray | None = None,
     time_fraction: float | None = None,
+    speed_spreads: np.ndarray | None = None,
 ) -> np.ndarray:
     """Per AV: [speed, leader speed - speed] / obs_speed_scale and gap / obs_gap_scale (and, with
     ``observe_density``, the mean gap of its ring, of length ``av_lengths[k]``, scaled the same
-    way; with ``speed_averages``, the AV's own average speed, scaled as the speeds are; with
-    ``time_fraction``, the fraction of the controlled phase driven)."""
+    way; with ``speed_averages``, the AV's own average speed, and with ``speed_spreads`` the spread
+    of its speed about that average, both scaled as the speeds are; with ``time_fraction``, the
+    fraction of the controlled phase driven)."""
     speeds, gaps = state.speeds.tolist(), state.gaps.tolist()  # floats: numpy is slow one element at a time
     speed_scale, gap_scale = cfg.obs_speed_scale, cfg.obs_gap_scale
     averages = [] if speed_averages is None else (speed_averages / speed_scale).tolist()
+    spreads = [] if speed_spreads is None else (speed_spreads / speed_scale).tolist()
     rows = []
     for k, slot in enumerate(av_slots):
         v = speeds[slot]
@@ -46,6 +49,8 @@ def observe(
             row.append(mean_gap(av_lengths[k], cfg))
         if averages:
             row.append(averages[k])
+        if spreads:
+            row.append(spreads[k])
         if time_fraction is not None:
             row.append(time_fraction)
         rows.append(row)
@@ -106,6 +111,10 @@ class RingTask:
         if self.average_rate:
             low.append(0.0)
             high.append(v_hi)
+        self.speed_variances: np.ndarray | None = None  # cfg.observe_speed_spread: about speed_averages
+        if cfg.observe_speed_spread:
+            low.append(0.0)
+            high.append(v_hi)
         if cfg.observe_time:
             low.append(0.0)
             high.append(1.0)
@@ -146,6 +155,8 @@ class RingTask:
         self._av_lengths = [length for length in lengths for _ in range(per_ring)]
         if self.average_rate:
             self.speed_averages = state.speeds[self.av_slots]  # the memory starts when control does
+        if self.cfg.observe_speed_spread:
+            self.speed_variances = np.zeros(len(self.av_slots))
         return self._observe(state), self._infos(state, np.zeros(len(self.av_slots)))
 
     def step(self, actions: list[Any]) -> tuple[np.ndarray, float, bool, bool, list[dict[str, Any]]]:
@@ -191,9 +202,11 @@ class RingTask:
             applied = self.sim.last_av_accel
             self.steps += 1
             if self.speed_averages is not None:
-                self.speed_averages = self.speed_averages + self.average_rate * (
-                    state.speeds[self.av_slots] - self.speed_averages
-                )
+                deviation = state.speeds[self.av_slots] - self.speed_averages
+                self.speed_averages = self.speed_averages + self.average_rate * deviation
+                if self.speed_variances is not None:  # the exponentially weighted variance's own update
+                    rate = self.average_rate
+                    self.speed_variances = (1.0 - rate) * (self.speed_variances + rate * deviation * deviation)
             total += reward(state, applied, self.cfg, rings)
             if self.cfg.failsafe_penalty:
                 total -= self.cfg.failsafe_penalty * per_ring_mean(np.abs(commanded - applied), rings)
@@ -272,8 +285,9 @@ class RingTask:
 
     def _observe(self, state: RingState) -> np.ndarray:
         clock = self.steps / self.horizon_steps if self.cfg.observe_time else None
+        spreads = None if self.speed_variances is None else np.sqrt(self.speed_variances)
         obs = observe(
-            state, self.av_slots, self.sim._leader_list, self.cfg, self._av_lengths, self.speed_averages, clock
+            state, self.av_slots, self.sim._leader_list, self.cfg, self._av_lengths, self.speed_averages, clock, spreads
         )
         space = self.observation_space
         return np.minimum(np.maximum(obs, space.low, out=obs), space.high, out=obs)  # np.clip, without its overhead
